@@ -22,17 +22,19 @@ pub struct DavidRadii {
     pub r1_m: f64,
     /// R₂, PIP pulley of tendons 5–6 [m]. Assumption: 7 mm.
     pub r2_m: f64,
-    /// R₃, PIP and DIP pulleys of tendons 7–8 [m]. Assumption: 6 mm.
+    /// R₃, PIP and DIP pulleys of tendons 7–8 [m]. Assumption: 6.5 mm.
     pub r3_m: f64,
-    /// R₄, MCP ab/adduction lever of tendons 5–6 [m]. Assumption: 3 mm (smaller, as the paper says).
+    /// R₄, MCP ab/adduction lever of tendons 5–6 [m]. Assumption: 6 mm (smaller than R₁–R₃,
+    /// as the paper says, yet large enough that the (RᵀR)⁻¹ coupling of joint 1 is visible:
+    /// −0.26 of joint 3's acceleration under the `torque` law).
     pub r4_m: f64,
-    /// R₅, MCP ab/adduction lever of tendons 7–8 [m]. Assumption: 2 mm (smaller, as the paper says).
+    /// R₅, MCP ab/adduction lever of tendons 7–8 [m]. Assumption: 5 mm (smaller, as the paper says).
     pub r5_m: f64,
 }
 
 impl Default for DavidRadii {
     fn default() -> Self {
-        Self { r1_m: 0.008, r2_m: 0.007, r3_m: 0.006, r4_m: 0.003, r5_m: 0.002 }
+        Self { r1_m: 0.008, r2_m: 0.007, r3_m: 0.0065, r4_m: 0.006, r5_m: 0.005 }
     }
 }
 

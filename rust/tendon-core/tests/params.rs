@@ -56,7 +56,7 @@ fn invalid_values_name_field_and_value() {
 #[test]
 fn custom_routing_is_validated() {
     let ok = Params::from_toml_str(
-        "[routing]\npreset = \"custom\"\ncustom_matrix_m = [[0.008,0.008,0,0],[-0.008,0.008,0,0],[0.008,-0.008,0,0],[-0.008,-0.008,0,0],[0.003,0,0.007,0],[-0.003,0,-0.007,0],[0.002,0,0.006,0.006],[-0.002,0,-0.006,-0.006]]\n",
+        "[routing]\npreset = \"custom\"\ncustom_matrix_m = [[0.008,0.008,0,0],[-0.008,0.008,0,0],[0.008,-0.008,0,0],[-0.008,-0.008,0,0],[0.006,0,0.007,0],[-0.006,0,-0.007,0],[0.005,0,0.0065,0.0065],[-0.005,0,-0.0065,-0.0065]]\n",
     )
     .unwrap();
     assert_eq!(ok.routing().unwrap().matrix(), Params::default().routing().unwrap().matrix());

@@ -1,0 +1,50 @@
+//! One 20 ms policy step (20 ticks at 1 kHz) of the rapier plant holding a pinch with contacts
+//! active, and its parts. `cargo bench -p tendon-sim --bench sim`
+
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::DVector;
+use tendon_core::{CartesianLaw, Law, Plant};
+use tendon_sim::pinch::{PinchPhase, ScriptedPinch};
+use tendon_sim::{PlantKind, RandomizationParams, Sim, SimParams};
+
+fn held_pinch() -> (Sim, ScriptedPinch) {
+    let mut sim = Sim::new(SimParams::default(), RandomizationParams::default(), Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).unwrap();
+    let mut pinch = ScriptedPinch::new(&sim, 3.0);
+    pinch.run(&mut sim, 75, 25).unwrap();
+    assert_eq!(pinch.phase, PinchPhase::Hold);
+    assert!(sim.readouts().in_contact);
+    (sim, pinch)
+}
+
+fn bench(c: &mut Criterion) {
+    let (mut sim, mut pinch) = held_pinch();
+    let targets = pinch.update(&sim);
+    c.bench_function("policy_step_20_ticks_held_pinch", |b| b.iter(|| sim.step(black_box(&targets)).unwrap()));
+    let (sim, _) = held_pinch();
+    c.bench_function("readouts", |b| b.iter(|| black_box(sim.readouts())));
+    // Parts of one tick: the rapier plant alone (physics + springs + sensing) and the controller.
+    let (sim, _) = held_pinch();
+    let mut plant = sim.rapier().unwrap().clone();
+    let tau_m = DVector::from_element(plant.motor_angles().len(), 0.25);
+    let mut tick = 0;
+    c.bench_function("rapier_plant_advance_1_tick", |b| {
+        b.iter(|| {
+            tick += 1;
+            plant.advance(black_box(&tau_m), 0.001, tick).unwrap()
+        })
+    });
+    let (sim, mut pinch) = held_pinch();
+    let t = pinch.update(&sim);
+    let meas = sim.rapier().unwrap().measure();
+    let mut controller = sim.controller().clone();
+    c.bench_function("controller_1_tick", |b| b.iter(|| controller.compute(black_box(&meas), black_box(&t), 0.001).unwrap()));
+    let plant = sim.rapier().unwrap().clone();
+    c.bench_function("plant_measure", |b| b.iter(|| black_box(plant.measure())));
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

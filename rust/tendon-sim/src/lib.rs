@@ -1,0 +1,22 @@
+//! # tendon-sim
+//!
+//! The tendon-driven index finger of the DLR David hand as a rapier multibody with real contacts
+//! (fingertip pad, thumb pad, a free object on a withdrawable support), driven through simulated
+//! motors and series-elastic tendons by tendon-core's decoupled controllers at 1 kHz.
+#![warn(missing_docs)]
+#![allow(rustdoc::broken_intra_doc_links)]
+
+pub mod convert;
+pub mod params;
+pub mod pinch;
+pub mod scene;
+pub mod randomize;
+pub mod rapier_plant;
+pub mod render;
+pub mod sensing;
+pub mod sim;
+
+pub use params::{FailureParams, ObjectParams, ObjectShape, SceneParams, SimParams, TimingParams};
+pub use randomize::{EpisodeConfig, RandomizationParams};
+pub use rapier_plant::RapierPlant;
+pub use sim::{AnyPlant, PlantKind, Readouts, Sim, Snapshot, StepOutput, TickTrace};

@@ -1,0 +1,249 @@
+//! Parameters of the simulated scene, the multi-rate loop and failure detection. Every field
+//! has a unit in its name and a documented source ("assumption" unless stated otherwise).
+
+use serde::{Deserialize, Serialize};
+use tendon_core::{CoreError, Params};
+
+use crate::convert::check_positive;
+
+/// Shape of the grasped object.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObjectShape {
+    /// A ball of radius `size_m`.
+    Sphere,
+    /// A cube of half-extent `size_m`.
+    Box,
+    /// A cylinder of radius `size_m` and half-height `size_m`, axis along palm y.
+    Cylinder,
+}
+
+impl ObjectShape {
+    /// Accepted names.
+    pub const NAMES: &'static [&'static str] = &["sphere", "box", "cylinder"];
+
+    /// Parses a name.
+    pub fn parse(name: &str) -> Result<Self, CoreError> {
+        match name {
+            "sphere" => Ok(Self::Sphere),
+            "box" => Ok(Self::Box),
+            "cylinder" => Ok(Self::Cylinder),
+            _ => Err(CoreError::UnknownName { kind: "object shape", name: name.into(), expected: Self::NAMES }),
+        }
+    }
+}
+
+/// The grasped object.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ObjectParams {
+    /// Shape. Default: a box, whose flat top face the round fingertip can press; a sphere
+    /// pinched between a round fingertip and a flat pad tends to roll out.
+    pub shape: ObjectShape,
+    /// Radius (sphere, cylinder) or half-extent (box) [m]. Assumption: 12 mm, a pen-sized pinch.
+    pub size_m: f64,
+    /// Mass [kg]. Assumption: 30 g.
+    pub mass_kg: f64,
+    /// Coulomb friction coefficient [1]. Assumption: 0.8 (rubber-like on the silicone pads).
+    pub friction: f64,
+    /// Offset of the object's start position from its nominal place on the thumb pad, in the
+    /// pad plane (x, y) [m].
+    pub offset_m: [f64; 2],
+}
+
+impl Default for ObjectParams {
+    fn default() -> Self {
+        Self { shape: ObjectShape::Box, size_m: 0.012, mass_kg: 0.03, friction: 0.8, offset_m: [0.0, 0.0] }
+    }
+}
+
+/// Static geometry, masses and contact properties.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SceneParams {
+    /// Masses of the four links (ab/adduction link, proximal, middle, distal) [kg].
+    /// Assumption: an aluminium/plastic finger of the David's size (the ab link is a small
+    /// universal-joint piece between the two MCP axes).
+    pub link_masses_kg: [f64; 4],
+    /// Capsule radius of the three phalanges [m]. Assumption: 8 mm (a 16 mm thick finger).
+    pub link_radius_m: f64,
+    /// Radius of the fingertip pad, a sphere centred on the endpoint x [m]. Assumption: 9 mm.
+    pub tip_pad_radius_m: f64,
+    /// Friction coefficient of the fingertip pad and phalanges [1]. Assumption: 1.0 (silicone).
+    pub finger_friction: f64,
+    /// Viscous damping of each joint (tendon-sheath friction), replacing rapier's default of
+    /// 0.1 N·m·s/rad [N·m·s/rad]. Assumption: gives the link-vs-spring mode a damping ratio
+    /// of roughly 0.3–0.5.
+    pub joint_damping_nms_per_rad: [f64; 4],
+    /// Posture at reset [rad]: pinch-ready, fingertip above the object.
+    pub start_posture_rad: [f64; 4],
+    /// Centre of the thumb pad's top surface in the palm frame [m]; the pad is a fixed box
+    /// below it. Assumption: under the fingertip of the start posture.
+    pub thumb_pad_top_m: [f64; 3],
+    /// Half-extents of the thumb pad box [m].
+    pub thumb_pad_half_extents_m: [f64; 3],
+    /// Friction coefficient of the thumb pad [1].
+    pub thumb_pad_friction: f64,
+    /// Thickness of the support plate under the object (along gravity) [m]. It is withdrawn
+    /// (disabled) when the task says so.
+    pub support_half_thickness_m: f64,
+    /// Gravity in the palm frame [m/s²]. Default: the hand is held so that the pinch axis (palm
+    /// z) is horizontal and gravity pulls along −y, so only friction holds the object.
+    pub gravity_m_per_s2: [f64; 3],
+    /// The grasped object.
+    pub object: ObjectParams,
+}
+
+impl Default for SceneParams {
+    fn default() -> Self {
+        Self {
+            link_masses_kg: [0.002, 0.030, 0.020, 0.012],
+            link_radius_m: 0.008,
+            tip_pad_radius_m: 0.009,
+            finger_friction: 1.0,
+            joint_damping_nms_per_rad: [0.01, 0.01, 0.004, 0.002],
+            start_posture_rad: [0.0, 0.5, 0.7, 0.5],
+            thumb_pad_top_m: [0.047, 0.0, -0.112],
+            thumb_pad_half_extents_m: [0.02, 0.02, 0.005],
+            thumb_pad_friction: 1.0,
+            support_half_thickness_m: 0.003,
+            gravity_m_per_s2: [0.0, -9.81, 0.0],
+            object: ObjectParams::default(),
+        }
+    }
+}
+
+/// Clocks and rapier's integration settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TimingParams {
+    /// Control tick [s]: 1 kHz, the rate of the paper's inner loop.
+    pub control_dt_s: f64,
+    /// Control ticks per policy step: 20 → a 50 Hz policy.
+    pub ticks_per_step: usize,
+    /// Physics steps per control tick (the spring torques are recomputed every physics step).
+    pub physics_substeps: usize,
+    /// rapier's `num_solver_iterations` (its internal substeps). 2: measured ~10 µs/step
+    /// with contacts; 1 lets the fingertip slide on the pad under large tangential loads.
+    pub solver_iterations: usize,
+    /// Contact softness for contacts with a fixed body (thumb pad, support) [Hz]. rapier's
+    /// default 60 Hz lets a 3 N pinch sink ~1 mm into the pads; 300 Hz keeps it at ~0.1 mm
+    /// and is stable at the 0.5 ms solver substep (ω·h ≈ 0.9).
+    pub static_contact_hz: f64,
+    /// Contact softness between dynamic bodies (fingertip–object) [Hz].
+    pub contact_hz: f64,
+    /// Damping ratio of both contact softness springs [1].
+    pub contact_damping_ratio: f64,
+}
+
+impl Default for TimingParams {
+    fn default() -> Self {
+        Self { control_dt_s: 0.001, ticks_per_step: 20, physics_substeps: 1, solver_iterations: 2, static_contact_hz: 300.0, contact_hz: 300.0, contact_damping_ratio: 10.0 }
+    }
+}
+
+/// Where a simulation counts as diverged.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FailureParams {
+    /// Tendon force beyond which the state is invalid [N] (10× the allowed range).
+    pub hard_tendon_force_n: f64,
+    /// How far a joint may pass its limit before the state is invalid [rad].
+    pub joint_limit_excess_rad: f64,
+    /// Largest plausible joint speed [rad/s].
+    pub max_joint_speed_rad_s: f64,
+}
+
+impl Default for FailureParams {
+    fn default() -> Self {
+        Self { hard_tendon_force_n: 1000.0, joint_limit_excess_rad: 0.3, max_joint_speed_rad_s: 500.0 }
+    }
+}
+
+/// Every parameter of a simulation.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimParams {
+    /// Finger mechanism and controller (tendon-core).
+    pub core: Params,
+    /// Scene.
+    pub scene: SceneParams,
+    /// Clocks and solver.
+    pub timing: TimingParams,
+    /// Divergence limits.
+    pub failure: FailureParams,
+}
+
+impl SimParams {
+    /// Parses TOML (missing keys default, unknown keys rejected) and validates.
+    pub fn from_toml_str(text: &str) -> Result<Self, CoreError> {
+        let p: Self = toml::from_str(text).map_err(|e| CoreError::ConfigParse { message: e.to_string() })?;
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// Validates every field, naming the first bad one.
+    pub fn validate(&self) -> Result<(), CoreError> {
+        self.core.validate()?;
+        let s = &self.scene;
+        for (i, m) in s.link_masses_kg.iter().enumerate() {
+            check_positive(&format!("scene.link_masses_kg[{i}]"), *m)?;
+        }
+        for (i, d) in s.joint_damping_nms_per_rad.iter().enumerate() {
+            if !(d.is_finite() && *d >= 0.0) {
+                return Err(invalid(&format!("scene.joint_damping_nms_per_rad[{i}]"), *d, "must be finite and ≥ 0"));
+            }
+        }
+        check_positive("scene.link_radius_m", s.link_radius_m)?;
+        check_positive("scene.tip_pad_radius_m", s.tip_pad_radius_m)?;
+        check_positive("scene.finger_friction", s.finger_friction)?;
+        check_positive("scene.thumb_pad_friction", s.thumb_pad_friction)?;
+        check_positive("scene.support_half_thickness_m", s.support_half_thickness_m)?;
+        for (i, v) in s.thumb_pad_half_extents_m.iter().enumerate() {
+            check_positive(&format!("scene.thumb_pad_half_extents_m[{i}]"), *v)?;
+        }
+        for (i, v) in s.thumb_pad_top_m.iter().chain(s.gravity_m_per_s2.iter()).enumerate() {
+            if !v.is_finite() {
+                return Err(invalid(if i < 3 { "scene.thumb_pad_top_m" } else { "scene.gravity_m_per_s2" }, *v, "must be finite"));
+            }
+        }
+        let g = &self.core.geometry;
+        for (i, q) in s.start_posture_rad.iter().enumerate() {
+            let [lo, hi] = g.joint_limits_rad[i];
+            if !(q.is_finite() && *q >= lo && *q <= hi) {
+                return Err(invalid(&format!("scene.start_posture_rad[{i}]"), *q, "must lie within the joint limits"));
+            }
+        }
+        let o = &s.object;
+        check_positive("scene.object.size_m", o.size_m)?;
+        check_positive("scene.object.mass_kg", o.mass_kg)?;
+        check_positive("scene.object.friction", o.friction)?;
+        for v in o.offset_m {
+            if !v.is_finite() {
+                return Err(invalid("scene.object.offset_m", v, "must be finite"));
+            }
+        }
+        let t = &self.timing;
+        check_positive("timing.control_dt_s", t.control_dt_s)?;
+        if t.control_dt_s > 0.001 + 1e-12 {
+            return Err(invalid("timing.control_dt_s", t.control_dt_s, "control ticks must run at ≥ 1 kHz"));
+        }
+        for (name, v) in [("timing.ticks_per_step", t.ticks_per_step), ("timing.physics_substeps", t.physics_substeps), ("timing.solver_iterations", t.solver_iterations)] {
+            if v == 0 || v > 1000 {
+                return Err(invalid(name, v as f64, "must be in 1..=1000"));
+            }
+        }
+        check_positive("timing.static_contact_hz", t.static_contact_hz)?;
+        check_positive("timing.contact_hz", t.contact_hz)?;
+        check_positive("timing.contact_damping_ratio", t.contact_damping_ratio)?;
+        let f = &self.failure;
+        check_positive("failure.hard_tendon_force_n", f.hard_tendon_force_n)?;
+        check_positive("failure.joint_limit_excess_rad", f.joint_limit_excess_rad)?;
+        check_positive("failure.max_joint_speed_rad_s", f.max_joint_speed_rad_s)?;
+        Ok(())
+    }
+}
+
+pub(crate) fn invalid(field: &str, value: f64, reason: &str) -> CoreError {
+    CoreError::InvalidParameter { field: field.into(), value: value.to_string(), reason: reason.into() }
+}

@@ -1,0 +1,252 @@
+//! The rapier plant: motors (33) pulling series-elastic tendons (6) that act on the multibody
+//! finger through τ = Rᵀf_t (2), applied as equal-and-opposite torque pairs on each joint's
+//! child and parent link.
+
+use nalgebra::{DVector, Vector3};
+use rapier3d_f64::prelude::*;
+use tendon_core::{ActuationParams, CoreError, Measurement, Plant, Routing};
+
+use crate::params::{FailureParams, SimParams};
+use crate::scene::{self, Handles, World};
+use crate::sensing::{self, ContactReading};
+
+/// The rapier-backed finger.
+pub struct RapierPlant {
+    world: World,
+    handles: Handles,
+    pipeline: PhysicsPipeline,
+    routing: Routing,
+    actuation: ActuationParams,
+    failure: FailureParams,
+    limits: [[f64; 2]; 4],
+    distal_length_m: f64,
+    substeps: usize,
+    theta: DVector<f64>,
+    theta_dot: DVector<f64>,
+    /// Spring elongation at θ = 0, q = 0 [m]: δ = R_mθ − Rq + δ₀.
+    delta0: DVector<f64>,
+    q: DVector<f64>,
+    qdot: DVector<f64>,
+    contact: ContactReading,
+    time_s: f64,
+}
+
+impl Clone for RapierPlant {
+    /// The pipeline holds only scratch memory; a fresh one continues bit-identically.
+    fn clone(&self) -> Self {
+        Self {
+            world: self.world.clone(),
+            handles: self.handles.clone(),
+            pipeline: PhysicsPipeline::new(),
+            routing: self.routing.clone(),
+            actuation: self.actuation,
+            failure: self.failure,
+            limits: self.limits,
+            distal_length_m: self.distal_length_m,
+            substeps: self.substeps,
+            theta: self.theta.clone(),
+            theta_dot: self.theta_dot.clone(),
+            delta0: self.delta0.clone(),
+            q: self.q.clone(),
+            qdot: self.qdot.clone(),
+            contact: self.contact,
+            time_s: self.time_s,
+        }
+    }
+}
+
+impl RapierPlant {
+    /// Builds the scene at the start posture with every tendon at its pretension `f_t0` [N].
+    pub fn new(params: &SimParams, routing: Routing, f_t0: &DVector<f64>) -> Result<Self, CoreError> {
+        let (world, handles) = scene::build(&params.scene, &params.core.geometry, &params.timing)?;
+        let q = DVector::from_column_slice(&params.scene.start_posture_rad);
+        let spring = params.core.actuation.spring;
+        let delta0 = f_t0.map(|f| spring.elongation(f)) + routing.matrix() * &q;
+        let m = routing.tendons();
+        let mut plant = Self {
+            world,
+            handles,
+            pipeline: PhysicsPipeline::new(),
+            routing,
+            actuation: params.core.actuation,
+            failure: params.failure,
+            limits: params.core.geometry.joint_limits_rad,
+            distal_length_m: params.core.geometry.link_lengths_m[2],
+            substeps: params.timing.physics_substeps,
+            theta: DVector::zeros(m),
+            theta_dot: DVector::zeros(m),
+            delta0,
+            q: q.clone(),
+            qdot: DVector::zeros(4),
+            contact: ContactReading::default(),
+            time_s: 0.0,
+        };
+        plant.read_joints();
+        Ok(plant)
+    }
+
+    /// The rapier world (for rendering and inspection).
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// Handles into the world.
+    pub fn handles(&self) -> &Handles {
+        &self.handles
+    }
+
+    /// The last fingertip contact reading.
+    pub fn contact(&self) -> &ContactReading {
+        &self.contact
+    }
+
+    /// Motor angles θ [rad].
+    pub fn motor_angles(&self) -> &DVector<f64> {
+        &self.theta
+    }
+
+    /// Simulated time since reset [s].
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Fingertip pad centre and velocity from the rapier bodies [m], [m/s].
+    pub fn tip_state(&self) -> (Vector3<f64>, Vector3<f64>) {
+        sensing::tip_state(&self.world, &self.handles, self.distal_length_m)
+    }
+
+    /// Tendon forces from the spring elongations (6) [N].
+    pub fn tendon_forces(&self) -> DVector<f64> {
+        self.forces_at(&self.theta, &self.q)
+    }
+
+    fn forces_at(&self, theta: &DVector<f64>, q: &DVector<f64>) -> DVector<f64> {
+        let spring = &self.actuation.spring;
+        let delta = theta * self.actuation.motor.pulley_radius_m - self.routing.matrix() * q + &self.delta0;
+        delta.map(|d| spring.force(d))
+    }
+
+    /// Enables or withdraws the support under the object.
+    pub fn set_support(&mut self, enabled: bool) {
+        if let Some(c) = self.world.colliders.get_mut(self.handles.support_collider) {
+            c.set_enabled(enabled);
+        }
+        if let Some(b) = self.world.bodies.get_mut(self.handles.object) {
+            b.wake_up(true);
+        }
+    }
+
+    /// Whether the support is in place.
+    pub fn support_enabled(&self) -> bool {
+        self.world.colliders.get(self.handles.support_collider).is_some_and(|c| c.is_enabled())
+    }
+
+    /// Object pose (position [m], unit quaternion w, x, y, z) and velocity ([m/s], [rad/s]).
+    pub fn object_state(&self) -> ([f64; 3], [f64; 4], [f64; 3], [f64; 3]) {
+        let rb = &self.world.bodies[self.handles.object];
+        let p = rb.translation();
+        let r = rb.rotation();
+        let (v, w) = (rb.linvel(), rb.angvel());
+        ([p.x, p.y, p.z], [r.w, r.x, r.y, r.z], [v.x, v.y, v.z], [w.x, w.y, w.z])
+    }
+
+    /// Kinetic energy of links and motors [J].
+    pub fn kinetic_energy_j(&self) -> f64 {
+        sensing::links_kinetic_energy(&self.world, &self.handles) + 0.5 * self.actuation.motor.inertia_kgm2 * self.theta_dot.norm_squared()
+    }
+
+    /// Joint torques τ = Rᵀf_t (2) acting now [N·m].
+    pub fn joint_torques(&self) -> DVector<f64> {
+        self.routing.transpose() * self.tendon_forces()
+    }
+
+    fn read_joints(&mut self) {
+        let (q, qd) = sensing::joint_state(&self.world, &self.handles);
+        self.q.copy_from_slice(&q);
+        self.qdot.copy_from_slice(&qd);
+    }
+
+    /// τ on each joint DoF as a torque pair about the joint's world axis: +τa on the child,
+    /// −τa on the parent. User torques persist in rapier, so all are reset first.
+    fn apply_joint_torques(&mut self, tau: &DVector<f64>) {
+        for h in self.handles.links {
+            self.world.bodies[h].reset_torques(false);
+        }
+        let parents = [self.handles.palm, self.handles.links[0], self.handles.links[1], self.handles.links[2]];
+        for i in 0..4 {
+            let a = sensing::joint_axis(&self.world, &self.handles, i) * tau[i];
+            self.world.bodies[self.handles.links[i]].add_torque(a, true);
+            if i > 0 {
+                self.world.bodies[parents[i]].add_torque(-a, true);
+            }
+        }
+    }
+
+    fn check(&self, tick: u64) -> Result<(), CoreError> {
+        let diverged = |quantity, index, value| Err(CoreError::Diverged { quantity, index, value, tick });
+        if !self.pipeline.quarantine().is_empty() {
+            return diverged("quarantined_bodies", 0, self.pipeline.quarantine().bodies().len() as f64);
+        }
+        for i in 0..4 {
+            let [lo, hi] = self.limits[i];
+            let q = self.q[i];
+            if !q.is_finite() || q < lo - self.failure.joint_limit_excess_rad || q > hi + self.failure.joint_limit_excess_rad {
+                return diverged("q", i, q);
+            }
+            if !self.qdot[i].is_finite() || self.qdot[i].abs() > self.failure.max_joint_speed_rad_s {
+                return diverged("qdot", i, self.qdot[i]);
+            }
+        }
+        if let Some(i) = self.theta.iter().position(|v| !v.is_finite()) {
+            return diverged("motor_angles", i, self.theta[i]);
+        }
+        let f = self.tendon_forces();
+        if let Some(i) = f.iter().position(|v| !v.is_finite() || *v > self.failure.hard_tendon_force_n) {
+            return diverged("tendon_forces", i, f[i]);
+        }
+        let p = self.world.bodies[self.handles.object].translation();
+        if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
+            return diverged("object_position", 0, p.x);
+        }
+        Ok(())
+    }
+}
+
+impl Plant for RapierPlant {
+    fn measure(&self) -> Measurement {
+        Measurement { q: self.q.clone(), qdot: self.qdot.clone(), tendon_forces: self.tendon_forces(), motor_velocity: self.theta_dot.clone(), tip_force: self.contact.force_n }
+    }
+
+    fn advance(&mut self, tau_m: &DVector<f64>, dt_s: f64, tick: u64) -> Result<(), CoreError> {
+        tendon_core::error::check_input("tau_m", self.routing.tendons(), tau_m.as_slice())?;
+        let h = dt_s / self.substeps as f64;
+        self.world.params.dt = h;
+        for _ in 0..self.substeps {
+            // Motors (33), semi-implicit Euler.
+            let f_t = self.tendon_forces();
+            let acc = self.actuation.motor_acceleration(tau_m, &f_t);
+            self.theta_dot += acc * h;
+            self.theta += &self.theta_dot * h;
+            // Spring forces with the new θ, predicted to the end of the step along the current
+            // joint velocity: f + K(−R q̇ h). This semi-implicit spring term keeps the stiff
+            // tendon–link mode (~140 Hz) well damped at a 1 ms step.
+            let f_now = self.forces_at(&self.theta, &self.q);
+            let rq = self.routing.matrix() * &self.qdot * h;
+            let f_pred = DVector::from_fn(f_now.len(), |i, _| {
+                if f_now[i] > 0.0 {
+                    (f_now[i] - self.actuation.spring.stiffness_at_force(f_now[i]) * rq[i]).max(0.0)
+                } else {
+                    0.0
+                }
+            });
+            let tau = self.routing.transpose() * f_pred; // (2)
+            self.apply_joint_torques(&tau);
+            self.world.step(&mut self.pipeline);
+            self.read_joints();
+            self.contact = sensing::tip_contact(&self.world, &self.handles);
+            self.time_s += h;
+            self.check(tick)?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,152 @@
+//! Determinism, snapshot/restore, seeded randomisation, divergence, and every law on every plant.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+
+mod common;
+
+use nalgebra::{DVector, Vector3};
+use tendon_core::{CartesianLaw, CartesianTargets, CoreError, JointLaw, JointTargets, Law, Targets};
+use tendon_sim::pinch::ScriptedPinch;
+use tendon_sim::{ObjectShape, PlantKind, RandomizationParams, Readouts, Sim, SimParams};
+
+fn randomized() -> RandomizationParams {
+    RandomizationParams {
+        object_shapes: vec![ObjectShape::Box, ObjectShape::Cylinder],
+        object_size_m: Some([0.009, 0.014]),
+        object_mass_kg: Some([0.01, 0.05]),
+        object_friction: Some([0.6, 1.0]),
+        object_offset_m: Some([-0.003, 0.003]),
+        tendon_stiffness_scale: Some([0.8, 1.2]),
+        pretension_n: Some([20.0, 30.0]),
+        routing_radii_scale: Some([0.95, 1.05]),
+    }
+}
+
+/// 150 policy steps of a scripted pinch (support withdrawn at step 40), readouts after each.
+fn rollout(sim: &mut Sim) -> Vec<Readouts> {
+    let mut pinch = ScriptedPinch::new(sim, 3.0);
+    (0..150)
+        .map(|s| {
+            if s == 40 {
+                sim.set_support(false);
+            }
+            let t = pinch.update(sim);
+            sim.step(&t).unwrap();
+            sim.readouts()
+        })
+        .collect()
+}
+
+#[test]
+fn same_seed_same_trajectory_bit_for_bit() {
+    let make = || Sim::new(SimParams::default(), randomized(), Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).unwrap();
+    let (mut a, mut b) = (make(), make());
+    a.reset(42).unwrap();
+    b.reset(42).unwrap();
+    assert_eq!(a.episode(), b.episode());
+    let (ra, rb) = (rollout(&mut a), rollout(&mut b));
+    assert_eq!(ra, rb, "readouts differ");
+    let mut c = make();
+    c.reset(43).unwrap();
+    assert_ne!(a.episode(), c.episode(), "different seeds give different episodes");
+    assert_ne!(rollout(&mut c)[0], ra[0]);
+}
+
+#[test]
+fn snapshot_restore_continues_bit_identically() {
+    let mut sim = Sim::new(SimParams::default(), RandomizationParams::default(), Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).unwrap();
+    let mut pinch = ScriptedPinch::new(&sim, 3.0);
+    pinch.run(&mut sim, 60, 30).unwrap(); // in contact, support withdrawn
+    let snap = sim.snapshot();
+    let saved_pinch = pinch.clone();
+    let first: Vec<Readouts> = (0..50).map(|_| { let t = pinch.update(&sim); sim.step(&t).unwrap(); sim.readouts() }).collect();
+    sim.restore(&snap);
+    let mut pinch = saved_pinch;
+    let second: Vec<Readouts> = (0..50).map(|_| { let t = pinch.update(&sim); sim.step(&t).unwrap(); sim.readouts() }).collect();
+    assert!(first[0].in_contact);
+    assert_eq!(first, second);
+}
+
+#[test]
+fn randomization_samples_within_ranges_and_reset_applies_them() {
+    let r = randomized();
+    let mut sim = Sim::new(SimParams::default(), r.clone(), Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).unwrap();
+    let mut shapes = std::collections::HashSet::new();
+    for seed in 0..40 {
+        sim.reset(seed).unwrap();
+        let e = *sim.episode();
+        assert!((0.009..=0.014).contains(&e.object.size_m));
+        assert!((0.01..=0.05).contains(&e.object.mass_kg));
+        assert!((20.0..=30.0).contains(&e.pretension_n));
+        assert!((0.8..=1.2).contains(&e.tendon_stiffness_scale));
+        shapes.insert(format!("{:?}", e.object.shape));
+        // Applied: the tendons start at the drawn pretension, the object at its drawn place.
+        let ro = sim.readouts();
+        assert!(ro.tendon_forces.iter().all(|f| (f - e.pretension_n).abs() < 1e-9));
+        let top = sim.params().scene.thumb_pad_top_m;
+        assert!((ro.object_position[0] - top[0] - e.object.offset_m[0]).abs() < 1e-12);
+    }
+    assert_eq!(shapes.len(), 2);
+    let bad = RandomizationParams { object_mass_kg: Some([0.05, 0.01]), ..Default::default() };
+    let err = Sim::new(SimParams::default(), bad, Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).err().unwrap();
+    assert!(matches!(&err, CoreError::InvalidParameter { field, .. } if field == "randomization.object_mass_kg"), "{err}");
+}
+
+#[test]
+fn a_diverging_simulation_is_a_typed_error_not_nan() {
+    // Springs 10⁵ times too stiff for a 1 ms step: the explicit tendon–link coupling explodes.
+    let mut p = SimParams::default();
+    p.core.actuation.spring.stiffness_n_per_m = 2e9;
+    p.scene.link_masses_kg = [0.0005, 0.001, 0.001, 0.001];
+    let mut sim = Sim::new(p, RandomizationParams::default(), Law::Joint(JointLaw::Torque), PlantKind::Rapier).unwrap();
+    let mut t = JointTargets::position(DVector::from_column_slice(&[0.0, 0.6, 0.8, 0.6]));
+    t.tau_d[2] = 0.05;
+    let before = sim.readouts();
+    let mut err = None;
+    for _ in 0..50 {
+        match sim.step(&Targets::Joint(t.clone())) {
+            Ok(_) => assert!(sim.readouts().q.iter().all(|v| v.is_finite())),
+            Err(e) => {
+                err = Some(e);
+                break;
+            }
+        }
+    }
+    let err = err.expect("the unstable parameter set must diverge");
+    println!("divergence reported as: {err}");
+    let CoreError::Diverged { tick, value, .. } = &err else { panic!("{err:?}") };
+    assert!(*tick < 1000 && (!value.is_finite() || value.abs() > 0.0));
+    let r = sim.readouts();
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    assert!(finite(&r.q) && finite(&r.tendon_forces) && finite(&r.tip_force) && finite(&r.object_position), "readouts stay finite");
+    assert_eq!(r, before, "readouts show the last valid state (the failing step was the first)");
+    // Further steps are refused until reset; reset recovers.
+    assert_eq!(sim.step(&Targets::Joint(t.clone())).unwrap_err(), err);
+    sim.reset(0).unwrap();
+    assert_eq!(sim.readouts().q, before.q);
+}
+
+#[test]
+fn every_law_runs_on_every_plant() {
+    for plant in [PlantKind::Rapier, PlantKind::PaperFree, PlantKind::PaperClamped] {
+        for law in JointLaw::ALL {
+            let mut sim = common::sim(SimParams::default(), Law::Joint(*law), plant);
+            let mut t = JointTargets::position(DVector::from_column_slice(&sim.params().scene.start_posture_rad));
+            t.q_d[2] += 0.05;
+            t.tau_d[2] = if plant == PlantKind::PaperClamped { 0.01 } else { 0.0 };
+            let q_before = sim.readouts().q;
+            common::run(&mut sim, &Targets::Joint(t), 10);
+            let moved = (sim.readouts().q[2] - q_before[2]).abs();
+            assert!(if plant == PlantKind::PaperClamped { moved == 0.0 } else { moved > 0.01 }, "{law} on {}: moved {moved}", plant.as_str());
+        }
+        for law in CartesianLaw::ALL {
+            let mut sim = common::sim(SimParams::default(), Law::Cartesian(*law), plant);
+            let x0 = Vector3::from(sim.readouts().tip_position);
+            let t = CartesianTargets { x_d: x0 + Vector3::new(0.0, 0.0, 0.002), xdot_d: Vector3::zeros(), f_d: Vector3::zeros() };
+            common::run(&mut sim, &Targets::Cartesian(t), 10);
+            let r = sim.readouts();
+            assert!(r.tip_position.iter().all(|v| v.is_finite()), "{law} on {}", plant.as_str());
+        }
+    }
+    assert!("mujoco".parse::<PlantKind>().is_err());
+}
