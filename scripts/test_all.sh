@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Every test of the project. Installs what it needs; run from anywhere.
+# Every test of the project (Rust and Python). Installs what it needs into .venv; run from anywhere.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo clippy --workspace --all-targets --locked -- -D warnings
 cargo test --workspace --release --locked
+. scripts/env.sh test
+"$PY" -m pytest

@@ -7,6 +7,7 @@
 #![allow(rustdoc::broken_intra_doc_links)]
 
 pub mod convert;
+pub mod flat;
 pub mod params;
 pub mod pinch;
 pub mod scene;

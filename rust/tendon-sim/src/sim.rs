@@ -395,6 +395,14 @@ impl Sim {
         }
     }
 
+    /// Renders the scene (rapier plant only) with the default camera.
+    pub fn render(&self, width: usize, height: usize) -> Result<crate::render::Image, CoreError> {
+        match &self.plant {
+            AnyPlant::Rapier(p) => crate::render::render(p.world(), p.handles(), &crate::render::Camera::default(), width, height),
+            AnyPlant::Paper(_) => Err(CoreError::InvalidParameter { field: "plant".into(), value: self.kind.as_str().into(), reason: "only the rapier plant has a scene to render".into() }),
+        }
+    }
+
     /// Saves the whole state.
     pub fn snapshot(&self) -> Snapshot {
         Snapshot(Box::new(self.clone()))

@@ -1,0 +1,39 @@
+"""tendon_env: reinforcement-learning environments of the tendon-driven DLR David index finger.
+
+Importing the package registers ``tendon_env/Pinch-v0``, ``tendon_env/FingerJoint-v0`` and
+``tendon_env/FingerCartesian-v0`` with Gymnasium.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+from . import _core, control
+from .envs import FingerCartesianEnv, FingerJointEnv, PinchEnv
+from .errors import ConfigError, SimulationError, TendonEnvError
+
+__version__ = _core.__version__
+
+__all__ = [
+    "PinchEnv",
+    "FingerJointEnv",
+    "FingerCartesianEnv",
+    "TendonEnvError",
+    "ConfigError",
+    "SimulationError",
+    "control",
+    "__version__",
+]
+
+
+def _register() -> None:
+    for name, entry, steps in [
+        ("tendon_env/Pinch-v0", "tendon_env.envs:PinchEnv", 250),
+        ("tendon_env/FingerJoint-v0", "tendon_env.envs:FingerJointEnv", 500),
+        ("tendon_env/FingerCartesian-v0", "tendon_env.envs:FingerCartesianEnv", 500),
+    ]:
+        if name not in gym.registry:
+            gym.register(id=name, entry_point=entry, max_episode_steps=steps)
+
+
+_register()

@@ -1,0 +1,38 @@
+//! `tendon_env._core`: the Python extension module. It only converts types and errors; all
+//! behaviour lives in tendon-core and tendon-sim.
+#![allow(missing_docs)] // pyo3 macro-generated items; the user docs are in `_core.pyi`.
+
+mod control;
+mod errors;
+mod sim;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<sim::PySim>()?;
+    m.add_class::<sim::PySnapshot>()?;
+    m.add_function(wrap_pyfunction!(sim::readout_layout, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::step_fields, m)?)?;
+    for f in [
+        wrap_pyfunction!(control::routing_matrix, m)?,
+        wrap_pyfunction!(control::pretension, m)?,
+        wrap_pyfunction!(control::forward_kinematics, m)?,
+        wrap_pyfunction!(control::jacobian, m)?,
+        wrap_pyfunction!(control::jacobian_pinv, m)?,
+        wrap_pyfunction!(control::tendon_forces_9, m)?,
+        wrap_pyfunction!(control::distribute, m)?,
+        wrap_pyfunction!(control::joint_law, m)?,
+        wrap_pyfunction!(control::position_17, m)?,
+        wrap_pyfunction!(control::generic_21, m)?,
+        wrap_pyfunction!(control::cartesian_law, m)?,
+        wrap_pyfunction!(control::combined_force_28, m)?,
+    ] {
+        m.add_function(f)?;
+    }
+    m.add("JOINT_LAWS", tendon_core::JointLaw::NAMES.to_vec())?;
+    m.add("CARTESIAN_LAWS", tendon_core::CartesianLaw::NAMES.to_vec())?;
+    m.add("PLANTS", tendon_sim::PlantKind::NAMES.to_vec())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

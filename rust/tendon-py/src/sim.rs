@@ -1,0 +1,187 @@
+//! `tendon_env._core.Sim`: a simulation, stepped with one call per policy step.
+
+use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray1};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use tendon_core::{CartesianLaw, CartesianTargets, CoreError, JointLaw, JointTargets, Law, Targets};
+use tendon_sim::flat::{readout_fields, step_summary, write_readouts, STEP_FIELDS};
+use tendon_sim::{EpisodeConfig, PlantKind, RandomizationParams, Sim, SimParams, Snapshot, StepOutput};
+
+use crate::errors::{guard, IntoPy};
+
+fn json_err(what: &str, e: serde_json::Error) -> CoreError {
+    CoreError::ConfigParse { message: format!("{what}: {e}") }
+}
+
+/// Parses a law name of either family: joint laws for `kind = "joint"`, Cartesian otherwise.
+pub fn parse_law(kind: &str, name: &str) -> Result<Law, CoreError> {
+    match kind {
+        "joint" => name.parse::<JointLaw>().map(Law::Joint),
+        "cartesian" => name.parse::<CartesianLaw>().map(Law::Cartesian),
+        _ => Err(CoreError::UnknownName { kind: "law family", name: kind.into(), expected: &["joint", "cartesian"] }),
+    }
+}
+
+/// A simulated finger with its controller (see `tendon_env/_core.pyi`).
+#[pyclass(name = "Sim", module = "tendon_env._core")]
+pub struct PySim {
+    sim: Sim,
+}
+
+#[pyclass(name = "Snapshot", module = "tendon_env._core")]
+/// A saved simulation state.
+pub struct PySnapshot(Snapshot);
+
+fn targets(law: Law, v: &[f64]) -> Result<Targets, CoreError> {
+    match law {
+        Law::Cartesian(_) => {
+            tendon_core::error::check_len("targets", 9, v.len())?;
+            Ok(Targets::Cartesian(CartesianTargets { x_d: [v[0], v[1], v[2]].into(), xdot_d: [v[3], v[4], v[5]].into(), f_d: [v[6], v[7], v[8]].into() }))
+        }
+        Law::Joint(_) => {
+            tendon_core::error::check_len("targets", 12, v.len())?;
+            Ok(Targets::Joint(JointTargets { q_d: v[0..4].iter().copied().collect::<Vec<_>>().into(), qdot_d: v[4..8].iter().copied().collect::<Vec<_>>().into(), tau_d: v[8..12].iter().copied().collect::<Vec<_>>().into() }))
+        }
+    }
+}
+
+fn trace_dict<'py>(py: Python<'py>, out: &StepOutput, m: usize) -> PyResult<Option<Bound<'py, PyDict>>> {
+    let Some(t) = &out.trace else { return Ok(None) };
+    let d = PyDict::new(py);
+    let n = out.ticks;
+    let put = |name: &str, data: &[f64], cols: usize| -> PyResult<()> { d.set_item(name, PyArray1::from_slice(py, data).reshape([n, cols])?) };
+    put("tick_q", &t.q, 4)?;
+    put("tick_tau", &t.tau, 4)?;
+    put("tick_tendon_forces", &t.tendon_forces, m)?;
+    put("tick_tip_position", &t.tip_position, 3)?;
+    put("tick_tip_force", &t.tip_force, 3)?;
+    put("tick_motor_torques", &t.motor_torques, m)?;
+    d.set_item("tick_tendon_range", PyArray1::from_slice(py, &t.tendon_range))?;
+    d.set_item("tick_torque_scaled", PyArray1::from_slice(py, &t.torque_scaled))?;
+    Ok(Some(d))
+}
+
+#[pymethods]
+impl PySim {
+    /// Sim(params_json, randomization_json, law_kind, law, plant)
+    #[new]
+    #[pyo3(signature = (params_json = "{}", randomization_json = "{}", law_kind = "cartesian", law = "generic", plant = "rapier"))]
+    fn new(params_json: &str, randomization_json: &str, law_kind: &str, law: &str, plant: &str) -> PyResult<Self> {
+        guard(|| {
+            let params: SimParams = serde_json::from_str(params_json).map_err(|e| json_err("params", e)).py()?;
+            let rand: RandomizationParams = serde_json::from_str(randomization_json).map_err(|e| json_err("randomization", e)).py()?;
+            let law = parse_law(law_kind, law).py()?;
+            let plant: PlantKind = plant.parse().py()?;
+            Ok(Self { sim: Sim::new(params, rand, law, plant).py()? })
+        })
+    }
+
+    /// Number of tendons m.
+    #[getter]
+    fn tendons(&self) -> usize {
+        self.sim.controller().routing().tendons()
+    }
+
+    /// Control ticks per `step`.
+    #[getter]
+    fn ticks_per_step(&self) -> usize {
+        self.sim.params().timing.ticks_per_step
+    }
+
+    /// Control tick [s].
+    #[getter]
+    fn control_dt_s(&self) -> f64 {
+        self.sim.params().timing.control_dt_s
+    }
+
+    /// The current episode's parameters as JSON.
+    fn params_json(&self) -> PyResult<String> {
+        serde_json::to_string(self.sim.params()).map_err(|e| json_err("params", e)).py()
+    }
+
+    /// The current episode as JSON.
+    fn episode_json(&self) -> PyResult<String> {
+        serde_json::to_string(self.sim.episode()).map_err(|e| json_err("episode", e)).py()
+    }
+
+    /// Resets to the episode drawn from `seed` by the Rust randomiser.
+    fn reset(&mut self, py: Python<'_>, seed: u64) -> PyResult<()> {
+        guard(|| py.detach(|| self.sim.reset(seed)).py())
+    }
+
+    /// Resets to an explicit episode (JSON of `EpisodeConfig`).
+    fn reset_with(&mut self, py: Python<'_>, episode_json: &str) -> PyResult<()> {
+        guard(|| {
+            let e: EpisodeConfig = serde_json::from_str(episode_json).map_err(|e| json_err("episode", e)).py()?;
+            py.detach(|| self.sim.reset_with(e)).py()
+        })
+    }
+
+    /// Withdraws (False) or restores (True) the support.
+    fn set_support(&mut self, enabled: bool) {
+        self.sim.set_support(enabled);
+    }
+
+    /// One policy step with `targets` held (Cartesian: x_d, ẋ_d, f_d — 9 values; joint: q_d,
+    /// q̇_d, τ_d — 12 values). Returns (readouts, summary, trace-or-None).
+    #[pyo3(signature = (targets, record = false))]
+    fn step<'py>(&mut self, py: Python<'py>, targets: PyReadonlyArray1<'py, f64>, record: bool) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Option<Bound<'py, PyDict>>)> {
+        guard(|| {
+            let t = self::targets(self.sim.law(), targets.as_slice()?).py()?;
+            self.sim.set_recording(record);
+            let sim = &mut self.sim;
+            let (out, flat) = py.detach(|| {
+                let out = sim.step(&t);
+                let mut flat = Vec::with_capacity(64);
+                write_readouts(&sim.readouts(), &mut flat);
+                (out, flat)
+            });
+            let out = out.py()?;
+            let m = self.sim.controller().routing().tendons();
+            Ok((PyArray1::from_vec(py, flat), PyArray1::from_slice(py, &step_summary(&out)), trace_dict(py, &out, m)?))
+        })
+    }
+
+    /// The current readouts as a flat array (layout: `readout_layout(tendons)`).
+    fn readouts<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let mut flat = Vec::with_capacity(64);
+        write_readouts(&self.sim.readouts(), &mut flat);
+        PyArray1::from_vec(py, flat)
+    }
+
+    /// An RGB frame (height, width, 3) uint8 of the rapier scene.
+    fn render<'py>(&self, py: Python<'py>, width: usize, height: usize) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        guard(|| {
+            let img = py.detach(|| self.sim.render(width, height)).py()?;
+            PyArray1::from_vec(py, img.rgb).reshape([img.height, img.width, 3])
+        })
+    }
+
+    /// Saves the whole state.
+    fn snapshot(&self) -> PySnapshot {
+        PySnapshot(self.sim.snapshot())
+    }
+
+    /// Restores a saved state (continues bit-identically).
+    fn restore(&mut self, snapshot: &PySnapshot) {
+        self.sim.restore(&snapshot.0);
+    }
+}
+
+/// Name → (start, stop) of each field of the flat readouts for m tendons.
+#[pyfunction]
+pub fn readout_layout(py: Python<'_>, tendons: usize) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    let mut start = 0;
+    for (name, n) in readout_fields(tendons) {
+        d.set_item(name, (start, start + n))?;
+        start += n;
+    }
+    Ok(d)
+}
+
+/// Names of the step summary entries.
+#[pyfunction]
+pub fn step_fields() -> Vec<&'static str> {
+    STEP_FIELDS.to_vec()
+}
