@@ -3,24 +3,71 @@ with a target grip force after its support is withdrawn."""
 
 from __future__ import annotations
 
-from collections import deque
 from typing import Any
 
 import numpy as np
 from gymnasium import spaces
 
 from .._validation import as_action, check_choice, check_number, check_range, reject_unknown
-from ..errors import ConfigError
 from .base import FingerBaseEnv
+from .pinch_task import FORCE_HIGH_N, FORCE_LOW_N, OPTIONS, WORKSPACE_CENTER_M, WORKSPACE_HALF_M, PinchTask
 
-#: Workspace box of x_d in the palm frame [m] (centre, half-widths): around the pinch point.
-WORKSPACE_CENTER_M = np.array([0.047, 0.0, -0.080])
-WORKSPACE_HALF_M = np.array([0.015, 0.015, 0.015])
-#: Force box of f_d [N] (low, high per axis); −z presses into the thumb pad.
-FORCE_LOW_N = np.array([-2.0, -2.0, -8.0])
-FORCE_HIGH_N = np.array([2.0, 2.0, 2.0])
+__all__ = ["PinchEnv", "WORKSPACE_CENTER_M", "WORKSPACE_HALF_M", "FORCE_LOW_N", "FORCE_HIGH_N", "pinch_kwargs"]
 
-_OPTIONS = ("object_size_m", "object_mass_kg", "object_friction", "object_offset_m", "target_force_n", "tendon_stiffness_scale")
+
+def pinch_kwargs(
+    *,
+    controller: str = "generic",
+    object_shape: str = "box",
+    object_size_range_m: tuple[float, float] = (0.009, 0.014),
+    object_mass_range_kg: tuple[float, float] = (0.01, 0.05),
+    object_friction_range: tuple[float, float] = (0.6, 1.0),
+    object_offset_range_m: tuple[float, float] = (-0.003, 0.003),
+    target_force_range_n: tuple[float, float] = (2.0, 5.0),
+    tendon_stiffness_scale_range: tuple[float, float] = (0.8, 1.2),
+    support_withdraw_time_s: float = 1.0,
+    w_approach: float = 0.5,
+    w_force: float = 1.0,
+    w_hold: float = 1.0,
+    w_saturation: float = 0.5,
+    w_excess_force: float = 0.5,
+    w_drop: float = 10.0,
+    **unknown: Any,
+) -> dict[str, Any]:
+    """Validates the task keyword arguments of Pinch-v0 (shared by the single and vector envs)."""
+    reject_unknown("keyword argument", unknown)
+    from .. import _core
+
+    return {
+        "controller": check_choice("controller", controller, _core.CARTESIAN_LAWS),
+        "object_shape": check_choice("object_shape", object_shape, ("box", "cylinder", "sphere")),
+        "ranges": {
+            "object_size_m": check_range("object_size_range_m", object_size_range_m, lo=0.003, hi=0.02),
+            "object_mass_kg": check_range("object_mass_range_kg", object_mass_range_kg, lo=1e-4, hi=1.0),
+            "object_friction": check_range("object_friction_range", object_friction_range, lo=0.01, hi=3.0),
+            "object_offset_m": check_range("object_offset_range_m", object_offset_range_m, lo=-0.01, hi=0.01),
+            "target_force_n": check_range("target_force_range_n", target_force_range_n, lo=0.1, hi=8.0),
+            "tendon_stiffness_scale": check_range("tendon_stiffness_scale_range", tendon_stiffness_scale_range, lo=0.1, hi=10.0),
+        },
+        "support_withdraw_time_s": float(check_number("support_withdraw_time_s", support_withdraw_time_s, lo=0.0, hi=1e4)),
+        "weights": {
+            name: float(check_number(f"w_{name}", w, lo=0.0))
+            for name, w in [("approach", w_approach), ("force", w_force), ("hold", w_hold), ("saturation", w_saturation), ("excess_force", w_excess_force), ("drop", w_drop)]
+        },
+    }
+
+
+def observation_box(env: FingerBaseEnv) -> spaces.Box:
+    """The documented observation bounds of Pinch-v0."""
+    m = env._tendons
+    return env._obs_box(
+        [
+            ("q", 4, -np.pi, np.pi), ("qdot", 4, -100.0, 100.0), ("tendon_forces", m, 0.0, 1000.0),
+            ("tip_position", 3, -0.25, 0.25), ("tip_velocity", 3, -10.0, 10.0), ("tip_force", 3, -200.0, 200.0),
+            ("object_rel_pad", 3, -0.5, 0.5), ("object_velocity", 3, -10.0, 10.0), ("object_orientation", 4, -1.0, 1.0),
+            ("target_force", 1, 0.0, 10.0), ("support", 1, 0.0, 1.0), ("previous_action", 6, -1.0, 1.0),
+        ]
+    )
 
 
 class PinchEnv(FingerBaseEnv):
@@ -100,180 +147,43 @@ class PinchEnv(FingerBaseEnv):
     def __init__(
         self,
         *,
-        controller: str = "generic",
-        object_shape: str = "box",
-        object_size_range_m: tuple[float, float] = (0.009, 0.014),
-        object_mass_range_kg: tuple[float, float] = (0.01, 0.05),
-        object_friction_range: tuple[float, float] = (0.6, 1.0),
-        object_offset_range_m: tuple[float, float] = (-0.003, 0.003),
-        target_force_range_n: tuple[float, float] = (2.0, 5.0),
-        tendon_stiffness_scale_range: tuple[float, float] = (0.8, 1.2),
-        support_withdraw_time_s: float = 1.0,
-        w_approach: float = 0.5,
-        w_force: float = 1.0,
-        w_hold: float = 1.0,
-        w_saturation: float = 0.5,
-        w_excess_force: float = 0.5,
-        w_drop: float = 10.0,
         sim_params: dict[str, Any] | None = None,
         render_mode: str | None = None,
         render_width: int = 256,
         render_height: int = 256,
-        **unknown: Any,
+        **task_kwargs: Any,
     ) -> None:
-        reject_unknown("keyword argument", unknown)
-        from .. import _core
-
-        check_choice("controller", controller, _core.CARTESIAN_LAWS)
-        self.object_shape = check_choice("object_shape", object_shape, ("box", "cylinder", "sphere"))
-        self.ranges = {
-            "object_size_m": check_range("object_size_range_m", object_size_range_m, lo=0.003, hi=0.02),
-            "object_mass_kg": check_range("object_mass_range_kg", object_mass_range_kg, lo=1e-4, hi=1.0),
-            "object_friction": check_range("object_friction_range", object_friction_range, lo=0.01, hi=3.0),
-            "object_offset_m": check_range("object_offset_range_m", object_offset_range_m, lo=-0.01, hi=0.01),
-            "target_force_n": check_range("target_force_range_n", target_force_range_n, lo=0.1, hi=8.0),
-            "tendon_stiffness_scale": check_range("tendon_stiffness_scale_range", tendon_stiffness_scale_range, lo=0.1, hi=10.0),
-        }
-        self.support_withdraw_time_s = float(check_number("support_withdraw_time_s", support_withdraw_time_s, lo=0.0, hi=1e4))
-        self.weights = {
-            name: float(check_number(f"w_{name}", w, lo=0.0))
-            for name, w in [("approach", w_approach), ("force", w_force), ("hold", w_hold), ("saturation", w_saturation), ("excess_force", w_excess_force), ("drop", w_drop)]
-        }
-        super().__init__(law_kind="cartesian", law=controller, plant="rapier", sim_params=sim_params, render_mode=render_mode, render_width=render_width, render_height=render_height)
-        scene = self._nominal["scene"]
-        self._pad_top = np.array(scene["thumb_pad_top_m"], dtype=np.float64)
-        self._tip_radius = float(scene["tip_pad_radius_m"])
-        self._ticks = self._sim.ticks_per_step
-        self._withdraw_step = int(round(self.support_withdraw_time_s / self.dt))
-        self._hold_window = int(round(1.0 / self.dt))
-        self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
-        m = self._tendons
-        self.observation_space = self._obs_box(
-            [
-                ("q", 4, -np.pi, np.pi), ("qdot", 4, -100.0, 100.0), ("tendon_forces", m, 0.0, 1000.0),
-                ("tip_position", 3, -0.25, 0.25), ("tip_velocity", 3, -10.0, 10.0), ("tip_force", 3, -200.0, 200.0),
-                ("object_rel_pad", 3, -0.5, 0.5), ("object_velocity", 3, -10.0, 10.0), ("object_orientation", 4, -1.0, 1.0),
-                ("target_force", 1, 0.0, 10.0), ("support", 1, 0.0, 1.0), ("previous_action", 6, -1.0, 1.0),
-            ]
+        cfg = pinch_kwargs(**task_kwargs)
+        self.config = cfg
+        super().__init__(law_kind="cartesian", law=cfg["controller"], plant="rapier", sim_params=sim_params, render_mode=render_mode, render_width=render_width, render_height=render_height)
+        self._task = PinchTask(
+            1, layout=self._layout, step_fields=self._step_fields, nominal=self._nominal, object_shape=cfg["object_shape"], ranges=cfg["ranges"],
+            weights=cfg["weights"], withdraw_step=int(round(cfg["support_withdraw_time_s"] / self.dt)), hold_window=int(round(1.0 / self.dt)),
         )
-        self._prev_action = np.zeros(6)
-        self._target_force = 3.0
+        self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
+        self.observation_space = observation_box(self)
         self._episode: dict[str, Any] = {}
-        self._steps = 0
-        self._pinched_at: np.ndarray | None = None
-        self._history: deque[bool] = deque(maxlen=self._hold_window)
-
-    # --- episode ------------------------------------------------------------------------------
-    def _draw(self, options: dict[str, Any]) -> tuple[dict[str, Any], float]:
-        rng = self.np_random
-        u = lambda key: float(rng.uniform(*self.ranges[key]))  # noqa: E731
-        size, mass, fric = u("object_size_m"), u("object_mass_kg"), u("object_friction")
-        off = [u("object_offset_m"), u("object_offset_m")]
-        force, stiff = u("target_force_n"), u("tendon_stiffness_scale")
-        if "object_size_m" in options:
-            size = float(check_number("options['object_size_m']", options["object_size_m"], lo=0.003, hi=0.02))
-        if "object_mass_kg" in options:
-            mass = float(check_number("options['object_mass_kg']", options["object_mass_kg"], lo=1e-4, hi=1.0))
-        if "object_friction" in options:
-            fric = float(check_number("options['object_friction']", options["object_friction"], lo=0.01, hi=3.0))
-        if "object_offset_m" in options:
-            o = options["object_offset_m"]
-            if np.shape(o) != (2,):
-                raise ConfigError(f"options['object_offset_m'] must be (x, y), got {o!r}", field="object_offset_m", value=repr(o))
-            off = [float(check_number("options['object_offset_m']", v, lo=-0.01, hi=0.01)) for v in o]
-        if "target_force_n" in options:
-            force = float(check_number("options['target_force_n']", options["target_force_n"], lo=0.1, hi=8.0))
-        if "tendon_stiffness_scale" in options:
-            stiff = float(check_number("options['tendon_stiffness_scale']", options["tendon_stiffness_scale"], lo=0.1, hi=10.0))
-        episode = {
-            "object": {"shape": self.object_shape, "size_m": size, "mass_kg": mass, "friction": fric, "offset_m": off},
-            "tendon_stiffness_scale": stiff,
-            "pretension_n": float(self._nominal["core"]["tension"]["pretension_n"]),
-            "routing_radii_scale": 1.0,
-        }
-        return episode, force
+        self._rows = np.arange(1)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         options = dict(options or {})
-        reject_unknown("reset option", options, _OPTIONS)
-        self._episode, self._target_force = self._draw(options)
+        reject_unknown("reset option", options, OPTIONS)
+        self._episode, target_force = self._task.draw(self.np_random, options)
         self._reset_sim(self._episode)
-        self._steps = 0
-        self._prev_action = np.zeros(6)
-        self._pinched_at = None
-        self._history.clear()
-        self._start_object = self._r("object_position").copy()
+        self._task.begin(0, self._episode, target_force, self._ro)
         info = self._state_info()
-        info.update(target_force_n=self._target_force, episode={k: v for k, v in self._episode.items()})
+        info.update(target_force_n=target_force, episode=self._episode)
         return self._obs(), info
 
-    # --- dynamics -----------------------------------------------------------------------------
-    def _targets(self, a: np.ndarray) -> np.ndarray:
-        x_d = WORKSPACE_CENTER_M + a[:3] * WORKSPACE_HALF_M
-        f_d = FORCE_LOW_N + (a[3:] + 1.0) * 0.5 * (FORCE_HIGH_N - FORCE_LOW_N)
-        return np.concatenate([x_d, np.zeros(3), f_d])
-
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        a = np.clip(as_action(action, (6,)), -1.0, 1.0)
-        if self._steps == self._withdraw_step:
+        a = as_action(action, (6,))[None, :]
+        if self._task.withdraw_now()[0]:
             self._sim.set_support(False)
-        summary, _ = self._step_sim(self._targets(a))
-        self._steps += 1
-        self._prev_action = a
-        if self._pinched_at is None and not self._flag("support_enabled"):
-            self._pinched_at = self._r("object_position").copy()
-
-        obj = self._r("object_position")
-        f_n = -float(self._r("tip_force")[2])
-        f_star = self._target_force
-        in_contact = self._flag("in_contact")
-        fell = bool(obj[2] < self._pad_top[2] - 0.01 or np.linalg.norm(obj - self._start_object) > 0.03)
-        slip = float(np.linalg.norm(obj - self._pinched_at)) if self._pinched_at is not None else 0.0
-        held = self._pinched_at is not None and not fell and slip < 0.005
-        force_ok = in_contact and abs(f_n - f_star) <= 0.2 * f_star
-        self._history.append(bool(held and force_ok))
-
-        top = self._top_point(obj)
-        ticks = summary[self._step_fields["ticks"]]
-        w = self.weights
-        terms = {
-            "approach": -w["approach"] * min(float(np.linalg.norm(self._r("tip_position") - top)) / 0.02, 1.0),
-            "force": w["force"] * (1.0 - min(abs(f_n - f_star) / f_star, 1.0)) if in_contact else 0.0,
-            "hold": w["hold"] if held else 0.0,
-            "saturation": -w["saturation"] * 0.5 * (summary[self._step_fields["tendon_range_ticks"]] + summary[self._step_fields["torque_scaled_ticks"]]) / ticks,
-            "excess_force": -w["excess_force"] * max(0.0, f_n - 2.0 * f_star) / f_star,
-            "drop": -w["drop"] if fell else 0.0,
-        }
-        reward = float(sum(terms.values()))
-        success = self._pinched_at is not None and len(self._history) == self._hold_window and all(self._history)
-        info: dict[str, Any] = {f"reward_{k}": float(v) for k, v in terms.items()}
-        info.update(
-            is_success=bool(success),
-            grip_force_n=f_n,
-            target_force_n=f_star,
-            slip_m=slip,
-            in_contact=in_contact,
-            object_fell=fell,
-            tension_saturated_ticks=int(summary[self._step_fields["tension_saturated_ticks"]]),
-            tendon_range_ticks=int(summary[self._step_fields["tendon_range_ticks"]]),
-            torque_scaled_ticks=int(summary[self._step_fields["torque_scaled_ticks"]]),
-            peak_tendon_force_n=float(summary[self._step_fields["peak_tendon_force_n"]]),
-        )
-        return self._obs(), reward, fell, False, info
-
-    def _top_point(self, obj: np.ndarray) -> np.ndarray:
-        size = self._episode["object"]["size_m"]
-        return obj + np.array([0.0, 0.0, size + self._tip_radius])
+        summary, _ = self._step_sim(self._task.targets(a)[0])
+        reward, fell, arrays = self._task.after_step(a, self._ro[None, :], summary[None, :], self._rows)
+        info = {k: v[0].item() for k, v in arrays.items()}
+        return self._obs(), float(reward[0]), bool(fell[0]), False, info
 
     def _obs(self) -> np.ndarray:
-        r = self._r
-        support = 1.0 if self._flag("support_enabled") else 0.0
-        obs = np.concatenate(
-            [
-                r("q"), r("qdot"), r("tendon_forces"), r("tip_position"), r("tip_velocity"), r("tip_force"),
-                r("object_position") - self._pad_top, r("object_linear_velocity"), r("object_orientation"),
-                [self._target_force, support], self._prev_action,
-            ]
-        )
-        return self._clip_obs(obs)
+        return self._clip_obs(self._task.observe(self._ro[None, :])[0])

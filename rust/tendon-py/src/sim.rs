@@ -40,10 +40,13 @@ fn targets(law: Law, v: &[f64]) -> Result<Targets, CoreError> {
         }
         Law::Joint(_) => {
             tendon_core::error::check_len("targets", 12, v.len())?;
-            Ok(Targets::Joint(JointTargets { q_d: v[0..4].iter().copied().collect::<Vec<_>>().into(), qdot_d: v[4..8].iter().copied().collect::<Vec<_>>().into(), tau_d: v[8..12].iter().copied().collect::<Vec<_>>().into() }))
+            Ok(Targets::Joint(JointTargets { q_d: v[0..4].to_vec().into(), qdot_d: v[4..8].to_vec().into(), tau_d: v[8..12].to_vec().into() }))
         }
     }
 }
+
+/// (readouts, summary, trace) of one step.
+type StepResult<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Option<Bound<'py, PyDict>>);
 
 fn trace_dict<'py>(py: Python<'py>, out: &StepOutput, m: usize) -> PyResult<Option<Bound<'py, PyDict>>> {
     let Some(t) = &out.trace else { return Ok(None) };
@@ -125,7 +128,7 @@ impl PySim {
     /// One policy step with `targets` held (Cartesian: x_d, ẋ_d, f_d — 9 values; joint: q_d,
     /// q̇_d, τ_d — 12 values). Returns (readouts, summary, trace-or-None).
     #[pyo3(signature = (targets, record = false))]
-    fn step<'py>(&mut self, py: Python<'py>, targets: PyReadonlyArray1<'py, f64>, record: bool) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Option<Bound<'py, PyDict>>)> {
+    fn step<'py>(&mut self, py: Python<'py>, targets: PyReadonlyArray1<'py, f64>, record: bool) -> PyResult<StepResult<'py>> {
         guard(|| {
             let t = self::targets(self.sim.law(), targets.as_slice()?).py()?;
             self.sim.set_recording(record);

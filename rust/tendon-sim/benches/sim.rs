@@ -6,7 +6,6 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::DVector;
 use tendon_core::{CartesianLaw, Law, Plant};
 use tendon_sim::pinch::{PinchPhase, ScriptedPinch};
 use tendon_sim::{PlantKind, RandomizationParams, Sim, SimParams};
@@ -26,17 +25,20 @@ fn bench(c: &mut Criterion) {
     c.bench_function("policy_step_20_ticks_held_pinch", |b| b.iter(|| sim.step(black_box(&targets)).unwrap()));
     let (sim, _) = held_pinch();
     c.bench_function("readouts", |b| b.iter(|| black_box(sim.readouts())));
-    // Parts of one tick: the rapier plant alone (physics + springs + sensing) and the controller.
-    let (sim, _) = held_pinch();
+    // Parts of one tick in the held pinch: controller + plant (physics, springs, sensing).
+    let (sim, mut pinch) = held_pinch();
+    let t = pinch.update(&sim);
+    let mut controller = sim.controller().clone();
     let mut plant = sim.rapier().unwrap().clone();
-    let tau_m = DVector::from_element(plant.motor_angles().len(), 0.25);
     let mut tick = 0;
-    c.bench_function("rapier_plant_advance_1_tick", |b| {
+    c.bench_function("one_tick_held_pinch", |b| {
         b.iter(|| {
             tick += 1;
-            plant.advance(black_box(&tau_m), 0.001, tick).unwrap()
+            let cmd = controller.compute(&plant.measure(), &t, 0.001).unwrap();
+            plant.advance(black_box(&cmd.tau_m), 0.001, tick).unwrap()
         })
     });
+    assert!(plant.contact().in_contact, "the bench must measure a tick with contacts");
     let (sim, mut pinch) = held_pinch();
     let t = pinch.update(&sim);
     let meas = sim.rapier().unwrap().measure();

@@ -34,24 +34,46 @@ pub fn readout_len(m: usize) -> usize {
     readout_fields(m).iter().map(|(_, n)| n).sum()
 }
 
-/// Appends `r` in layout order (flags as 0/1).
-pub fn write_readouts(r: &Readouts, out: &mut Vec<f64>) {
+/// Calls `f` with every value of `r` in layout order (flags as 0/1).
+pub fn for_each_readout(r: &Readouts, mut f: impl FnMut(f64)) {
     let b = |v: bool| if v { 1.0 } else { 0.0 };
-    out.extend_from_slice(&r.q);
-    out.extend_from_slice(&r.qdot);
-    out.extend_from_slice(&r.tendon_forces);
-    out.extend_from_slice(&r.joint_torques);
-    out.extend_from_slice(&r.tip_position);
-    out.extend_from_slice(&r.tip_velocity);
-    out.extend_from_slice(&r.tip_force);
-    out.extend_from_slice(&r.tip_contact_point);
-    out.extend_from_slice(&r.object_position);
-    out.extend_from_slice(&r.object_orientation);
-    out.extend_from_slice(&r.object_linear_velocity);
-    out.extend_from_slice(&r.object_angular_velocity);
-    out.extend_from_slice(&r.motor_angles);
-    out.extend_from_slice(&r.motor_velocities);
-    out.extend_from_slice(&[r.time_s, b(r.in_contact), b(r.support_enabled), b(r.tension_saturated), b(r.torque_scaled)]);
+    let parts: [&[f64]; 14] = [
+        &r.q,
+        &r.qdot,
+        &r.tendon_forces,
+        &r.joint_torques,
+        &r.tip_position,
+        &r.tip_velocity,
+        &r.tip_force,
+        &r.tip_contact_point,
+        &r.object_position,
+        &r.object_orientation,
+        &r.object_linear_velocity,
+        &r.object_angular_velocity,
+        &r.motor_angles,
+        &r.motor_velocities,
+    ];
+    for part in parts {
+        part.iter().for_each(|v| f(*v));
+    }
+    for v in [r.time_s, b(r.in_contact), b(r.support_enabled), b(r.tension_saturated), b(r.torque_scaled)] {
+        f(v);
+    }
+}
+
+/// Appends `r` in layout order.
+pub fn write_readouts(r: &Readouts, out: &mut Vec<f64>) {
+    for_each_readout(r, |v| out.push(v));
+}
+
+/// Writes `r` into `out` (of length [`readout_len`]) in layout order.
+pub fn write_readouts_into(r: &Readouts, out: &mut [f64]) {
+    let mut it = out.iter_mut();
+    for_each_readout(r, |v| {
+        if let Some(slot) = it.next() {
+            *slot = v;
+        }
+    });
 }
 
 /// Names of the step summary entries, in order.

@@ -6,6 +6,7 @@
 #![warn(missing_docs)]
 #![allow(rustdoc::broken_intra_doc_links)]
 
+pub mod batch;
 pub mod convert;
 pub mod flat;
 pub mod params;
