@@ -11,6 +11,7 @@ import gymnasium as gym
 from . import _core, control
 from .envs import FingerCartesianEnv, FingerJointEnv, PinchEnv
 from .errors import ConfigError, SimulationError, TendonEnvError
+from .vector import PinchVectorEnv, make_vec
 
 __version__ = _core.__version__
 
@@ -22,18 +23,20 @@ __all__ = [
     "ConfigError",
     "SimulationError",
     "control",
+    "PinchVectorEnv",
+    "make_vec",
     "__version__",
 ]
 
 
 def _register() -> None:
-    for name, entry, steps in [
-        ("tendon_env/Pinch-v0", "tendon_env.envs:PinchEnv", 250),
-        ("tendon_env/FingerJoint-v0", "tendon_env.envs:FingerJointEnv", 500),
-        ("tendon_env/FingerCartesian-v0", "tendon_env.envs:FingerCartesianEnv", 500),
+    for name, entry, vector, steps in [
+        ("tendon_env/Pinch-v0", "tendon_env.envs:PinchEnv", "tendon_env.vector:PinchVectorEnv", 250),
+        ("tendon_env/FingerJoint-v0", "tendon_env.envs:FingerJointEnv", None, 500),
+        ("tendon_env/FingerCartesian-v0", "tendon_env.envs:FingerCartesianEnv", None, 500),
     ]:
         if name not in gym.registry:
-            gym.register(id=name, entry_point=entry, max_episode_steps=steps)
+            gym.register(id=name, entry_point=entry, vector_entry_point=vector, max_episode_steps=steps)
 
 
 _register()

@@ -96,3 +96,38 @@ def position_17(tau_d: F64, tau_dq: F64, params_json: str = "{}") -> F64: ...
 def generic_21(tau_d: F64, tau_dq: F64, params_json: str = "{}") -> F64: ...
 def cartesian_law(law: str, q: F64, f_d: F64, f_dx: F64, f: F64 | None = None, tau: F64 | None = None, q_d: F64 | None = None, params_json: str = "{}") -> F64: ...
 def combined_force_28(q: F64, f_d: F64, f_dx: F64, params_json: str = "{}") -> F64: ...
+
+class Batch:
+    """N independent simulations of one configuration, stepped by one call on a rayon pool
+    (GIL released), bit-identical to N ``Sim`` on any number of threads.
+
+    Args:
+        num_envs: N ≥ 1.
+        num_threads: pool size (0: all cores).
+        params_json, randomization_json, law_kind, law, plant: as for ``Sim``.
+    """
+
+    def __init__(self, num_envs: int, num_threads: int = 0, params_json: str = "{}", randomization_json: str = "{}", law_kind: str = "cartesian", law: str = "generic", plant: str = "rapier") -> None: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def num_threads(self) -> int: ...
+    @property
+    def tendons(self) -> int: ...
+    @property
+    def readout_len(self) -> int: ...
+    def reset_with(self, i: int, episode_json: str) -> None:
+        """Resets env i to an explicit episode."""
+    def set_support(self, i: int, enabled: bool) -> None:
+        """Withdraws (False) or restores (True) env i's support."""
+    def step(self, targets: npt.NDArray[np.float64], active: npt.NDArray[np.bool_], readouts: npt.NDArray[np.float64], summaries: npt.NDArray[np.float64]) -> list[tuple[int, Exception]]:
+        """Steps the envs with ``active[i]`` (targets row i, (N, 9) or (N, 12)), writing rows of the
+        caller-owned ``readouts`` (N × readout_len) and ``summaries`` (N × 5) in place.
+
+        Returns:
+            (index, exception) for every env whose step failed (its readouts: last valid state).
+        """
+    def readouts_into(self, readouts: npt.NDArray[np.float64]) -> None:
+        """Writes every env's current readouts into ``readouts`` (N × readout_len)."""
+    def render(self, i: int, width: int, height: int) -> npt.NDArray[np.uint8]:
+        """An RGB frame of env i."""

@@ -32,7 +32,8 @@ pub struct PySim {
 /// A saved simulation state.
 pub struct PySnapshot(Snapshot);
 
-fn targets(law: Law, v: &[f64]) -> Result<Targets, CoreError> {
+/// Flat SI targets (Cartesian 9, joint 12) of a law.
+pub fn targets_of(law: Law, v: &[f64]) -> Result<Targets, CoreError> {
     match law {
         Law::Cartesian(_) => {
             tendon_core::error::check_len("targets", 9, v.len())?;
@@ -130,7 +131,7 @@ impl PySim {
     #[pyo3(signature = (targets, record = false))]
     fn step<'py>(&mut self, py: Python<'py>, targets: PyReadonlyArray1<'py, f64>, record: bool) -> PyResult<StepResult<'py>> {
         guard(|| {
-            let t = self::targets(self.sim.law(), targets.as_slice()?).py()?;
+            let t = targets_of(self.sim.law(), targets.as_slice()?).py()?;
             self.sim.set_recording(record);
             let sim = &mut self.sim;
             let (out, flat) = py.detach(|| {

@@ -1,0 +1,101 @@
+"""stable-baselines3 ``VecEnv`` over the native batch: ``TendonVecEnv(num_envs, **PinchEnv kwargs)``.
+
+SB3 semantics: same-step autoreset; ``infos[i]["terminal_observation"]`` holds the last
+observation of a finished episode and ``infos[i]["TimeLimit.truncated"]`` tells a time-limit
+cut from a termination; ``reset()`` returns only observations (infos in ``reset_infos``);
+seeds and options set by ``seed()`` / ``set_options()`` apply at the next ``reset()``. Works
+under ``VecNormalize`` and ``VecMonitor``. A diverged env ends its episode as truncated with
+``infos[i]["error"]``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
+
+from .vector import _STEP_KEYS, PinchVectorEnv, make_vec
+
+
+class TendonVecEnv(VecEnv):
+    """N ``Pinch-v0`` envs for SB3, stepped by one Rust call (see the module docstring).
+
+    Args:
+        num_envs: number of envs.
+        env_id: only ``"tendon_env/Pinch-v0"`` has a native batch.
+        **kwargs: ``num_threads``, ``max_episode_steps`` and every ``PinchEnv`` keyword argument.
+    """
+
+    def __init__(self, num_envs: int = 1, env_id: str = "tendon_env/Pinch-v0", **kwargs: Any) -> None:
+        kwargs.pop("autoreset_mode", None)
+        self.venv: PinchVectorEnv = make_vec(env_id, num_envs, autoreset_mode="same_step", **kwargs)
+        super().__init__(num_envs, self.venv.single_observation_space, self.venv.single_action_space)
+        self._actions: np.ndarray | None = None
+
+    # --- the VecEnv protocol ------------------------------------------------------------------
+    def reset(self) -> np.ndarray:
+        infos = []
+        for i in range(self.num_envs):
+            info = self.venv._reset_env(i, self._seeds[i], dict(self._options[i]))
+            infos.append(info)
+        self.venv._autoreset[:] = False
+        self.reset_infos = infos
+        self._reset_seeds()
+        self._reset_options()
+        return self.venv._observe()
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.asarray(actions)
+
+    def step_wait(self) -> VecEnvStepReturn:
+        if self._actions is None:
+            raise RuntimeError("step_wait() called without step_async()")
+        obs, rewards, terminated, truncated, vinfos = self.venv.step(self._actions)
+        self._actions = None
+        dones = terminated | truncated
+        infos: list[dict[str, Any]] = []
+        for i in range(self.num_envs):
+            if dones[i]:
+                final = vinfos["final_info"]  # batched like every info: key → array over envs
+                info = {k: final[k][i].item() for k in _STEP_KEYS}
+                info["terminal_observation"] = vinfos["final_obs"][i]
+                info["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+                self.reset_infos[i] = {k: vinfos[k][i] for k in ("q", "tip_position", "tip_force", "target_force_n")}
+            else:
+                info = {k: vinfos[k][i].item() for k in _STEP_KEYS}
+            if "_error" in vinfos and vinfos["_error"][i]:
+                info["error"] = vinfos["error"][i]
+            infos.append(info)
+        return obs, rewards.astype(np.float32), dones, infos
+
+    def close(self) -> None:
+        self.venv.close()
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        """Attributes are shared by all envs of the batch (they have one configuration)."""
+        target = self.venv if hasattr(self.venv, attr_name) else self.venv._proto
+        return [getattr(target, attr_name) for _ in self._get_indices(indices)]
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        """Sets a batch-wide attribute (all envs share one configuration): only ``indices=None``."""
+        if indices is not None and list(self._get_indices(indices)) != list(range(self.num_envs)):
+            raise ValueError("the envs of a batch share one configuration: set_attr applies to all envs (indices=None)")
+        if hasattr(self.venv._task, attr_name):
+            setattr(self.venv._task, attr_name, value)
+        else:
+            setattr(self.venv, attr_name, value)
+
+    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any) -> list[Any]:
+        """Calls a batch-level method once and returns its result for every requested env."""
+        result = getattr(self.venv, method_name)(*method_args, **method_kwargs)
+        return [result for _ in self._get_indices(indices)]
+
+    def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None) -> list[bool]:
+        return [False for _ in self._get_indices(indices)]
+
+    def get_images(self) -> Sequence[np.ndarray | None]:
+        p = self.venv._proto
+        return [self.venv._batch.render(i, p.render_width, p.render_height) for i in range(self.num_envs)]

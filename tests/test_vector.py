@@ -1,0 +1,174 @@
+"""The native vector env (Gymnasium VectorEnv and SB3 VecEnv): equivalence with single envs,
+Gymnasium vector behaviour, SB3 contracts, bad input and faults."""
+
+from __future__ import annotations
+
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode, SyncVectorEnv
+
+import tendon_env
+from tendon_env import ConfigError, PinchVectorEnv
+
+MODES = {"next_step": "NextStep", "same_step": "SameStep"}
+
+
+def assert_same(a, b, path="") -> None:
+    if isinstance(a, dict):
+        assert a.keys() == b.keys(), (path, set(a) ^ set(b))
+        for k in a:
+            assert_same(a[k], b[k], f"{path}/{k}")
+    elif isinstance(a, np.ndarray):
+        assert a.dtype == b.dtype, (path, a.dtype, b.dtype)
+        if a.dtype == object:
+            for x, y in zip(a, b):
+                assert_same(x, y, path + "[]")
+        else:
+            assert np.array_equal(a, b), path
+    elif isinstance(a, (list, tuple)):
+        assert len(a) == len(b)
+        for x, y in zip(a, b):
+            assert_same(x, y, path)
+    else:
+        assert a == b, (path, a, b)
+
+
+@pytest.mark.parametrize("threads", [1, 2, 4])
+@pytest.mark.parametrize("mode", ["next_step", "same_step"])
+def test_vector_env_equals_eight_single_envs(mode: str, threads: int) -> None:
+    n, horizon = 8, 40  # a short TimeLimit gives several autoresets in 130 steps
+    vec = tendon_env.make_vec(num_envs=n, num_threads=threads, autoreset_mode=mode, max_episode_steps=horizon)
+    singles = SyncVectorEnv([lambda: gym.make("tendon_env/Pinch-v0", max_episode_steps=horizon) for _ in range(n)], autoreset_mode=MODES[mode])
+    assert vec.num_threads == threads
+    assert_same(vec.reset(seed=21), singles.reset(seed=21))
+    rng = np.random.default_rng(3)
+    resets = 0
+    for _ in range(130):
+        a = rng.uniform(-1, 1, (n, 6)).astype(np.float32)
+        out_v, out_s = vec.step(a), singles.step(a)
+        assert_same(out_v, out_s)
+        resets += int((out_v[2] | out_v[3]).sum())
+    assert resets >= 2 * n, "several autoresets happened"
+
+
+def test_gymnasium_vector_behaviour() -> None:
+    n = 3
+    env = gym.make_vec("tendon_env/Pinch-v0", num_envs=n, vectorization_mode="vector_entry_point", max_episode_steps=5)
+    assert isinstance(env.unwrapped, PinchVectorEnv) and env.unwrapped.max_episode_steps == 5
+    assert env.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+    assert env.single_observation_space.shape == (43,) and env.observation_space.shape == (n, 43)
+    assert env.single_action_space.shape == (6,) and env.action_space.shape == (n, 6)
+    obs, info = env.reset(seed=0)
+    assert obs.dtype == np.float32 and env.observation_space.contains(obs)
+    assert info["_target_force_n"].all()
+    for t in range(5):
+        obs, rew, term, trunc, info = env.step(np.zeros((n, 6), np.float32))
+        assert env.observation_space.contains(obs) and rew.dtype == np.float64 and term.dtype == np.bool_
+        assert info["_reward_force"].all()
+    assert trunc.all(), "TimeLimit handled inside"
+    # NEXT_STEP: the following step resets (reward 0, flags false, reset info, no step info).
+    obs2, rew, term, trunc, info = env.step(np.ones((n, 6), np.float32))
+    assert (rew == 0).all() and not term.any() and not trunc.any()
+    assert info["_tip_position"].all() and not info.get("_reward_force", np.zeros(n, bool)).any()
+    fresh = gym.make_vec("tendon_env/Pinch-v0", num_envs=n, vectorization_mode="vector_entry_point").unwrapped
+    # SAME_STEP: final observation and info of the finished envs.
+    env3 = tendon_env.make_vec(num_envs=n, autoreset_mode=AutoresetMode.SAME_STEP, max_episode_steps=3)
+    env3.reset(seed=1)
+    for _ in range(3):
+        obs, rew, term, trunc, info = env3.step(np.zeros((n, 6), np.float32))
+    assert info["_final_obs"].all() and all(o.shape == (43,) for o in info["final_obs"])
+    assert info["final_info"]["_reward_force"].all(), "final_info: the finished step's info, batched"
+
+    assert not np.array_equal(info["final_obs"][0], obs[0]), "obs is the reset observation"
+    fresh.close()
+    env.close()
+
+
+def test_render_returns_the_first_k_frames() -> None:
+    env = tendon_env.make_vec(num_envs=4, render_mode="rgb_array", render_width=32, render_height=24, render_num_envs=2)
+    env.reset(seed=0)
+    frames = env.render()
+    assert len(frames) == 2 and frames[0].shape == (24, 32, 3)
+
+
+def test_bad_input_raises_and_corrupts_nothing() -> None:
+    n = 4
+    env = tendon_env.make_vec(num_envs=n)
+    env.reset(seed=0)
+    before = env._ro.copy()
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros((n - 1, 6), np.float32))
+    bad = np.zeros((n, 6), np.float32)
+    bad[2, 4] = np.nan
+    with pytest.raises(ValueError, match=r"\(2, 4\)"):
+        env.step(bad)
+    with pytest.raises(TypeError):
+        env.step(np.zeros((n, 6), dtype=complex))
+    assert np.array_equal(before, env._ro)
+    ref = tendon_env.make_vec(num_envs=n)
+    ref.reset(seed=0)
+    assert_same(env.step(np.zeros((n, 6), np.float32)), ref.step(np.zeros((n, 6), np.float32)))
+    with pytest.raises(ConfigError, match="num_envs"):
+        tendon_env.make_vec(num_envs=0)
+    with pytest.raises(ConfigError, match="autoreset_mode"):
+        tendon_env.make_vec(num_envs=2, autoreset_mode="whenever")
+    with pytest.raises(ConfigError, match="bogus"):
+        tendon_env.make_vec(num_envs=2, bogus=1)
+
+
+def test_a_diverging_env_leaves_the_others_unchanged() -> None:
+    n = 4
+    run = lambda env: [env.step(np.full((n, 6), 0.3, np.float32)) for _ in range(10)]  # noqa: E731
+    clean = tendon_env.make_vec(num_envs=n)
+    clean.reset(seed=4)
+    faulty = tendon_env.make_vec(num_envs=n)
+    faulty.reset(seed=4)
+    # Force env 2 to diverge: springs 10⁵ times too stiff for the 1 ms step.
+    cfg = {"object": {"shape": "box", "size_m": 0.012, "mass_kg": 0.03, "friction": 0.8, "offset_m": [0.0, 0.0]}, "tendon_stiffness_scale": 1e5, "pretension_n": 25.0, "routing_radii_scale": 1.0}
+    faulty._batch.reset_with(2, json.dumps(cfg))
+    a, b = run(clean), run(faulty)
+    errors = [k for k, step in enumerate(b) if "_error" in step[4] and step[4]["_error"][2]]
+    assert errors, "env 2 diverged and was reported"
+    k = errors[0]
+    assert b[k][3][2], "a diverged env ends truncated"
+    assert "diverged" in b[k][4]["error"][2]
+    for (oa, ra, ta, ua, _), (ob, rb, tb, ub, _) in zip(a, b):
+        keep = [0, 1, 3]
+        assert np.array_equal(oa[keep], ob[keep]) and np.array_equal(ra[keep], rb[keep])
+        assert np.isfinite(ob).all()
+
+
+def test_sb3_vec_env_contract_and_learning(tmp_path) -> None:
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    from tendon_env.sb3 import TendonVecEnv
+
+    venv = TendonVecEnv(4, max_episode_steps=20)
+    venv.seed(0)
+    obs = venv.reset()
+    assert obs.shape == (4, 43) and len(venv.reset_infos) == 4 and "target_force_n" in venv.reset_infos[0]
+    for t in range(20):
+        venv.step_async(np.zeros((4, 6), np.float32))
+        obs, rew, done, infos = venv.step_wait()
+    assert done.all()
+    for i in range(4):
+        assert infos[i]["TimeLimit.truncated"] is True
+        term = infos[i]["terminal_observation"]
+        assert term.shape == (43,) and not np.array_equal(term, obs[i])
+    assert venv.get_attr("render_mode") == [None] * 4 and venv.env_is_wrapped(gym.Wrapper) == [False] * 4
+    venv.set_options({"target_force_n": 3.0})
+    venv.reset()
+    assert all(info["target_force_n"] == 3.0 for info in venv.reset_infos)
+
+    train = VecNormalize(VecMonitor(TendonVecEnv(4)))
+    model = PPO("MlpPolicy", train, n_steps=256, batch_size=256, n_epochs=2, seed=0, device="cpu")
+    model.learn(total_timesteps=2048)
+    train.save(tmp_path / "vecnormalize.pkl")
+    train.training = False
+    mean, std = evaluate_policy(model, train, n_eval_episodes=4, warn=False)
+    assert np.isfinite(mean) and np.isfinite(std)
