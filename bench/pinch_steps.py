@@ -38,7 +38,7 @@ def run(steps: int, seed: int) -> tuple[float, float]:
     t0 = time.perf_counter()
     for a in actions:
         _, _, term, trunc, _ = env.step(a)
-        if term or trunc or env._steps >= 250:
+        if term or trunc or env._task.steps[0] >= 250:
             env.reset()
     total = time.perf_counter() - t0
     return steps / total, 1.0 - rust / total

@@ -163,7 +163,7 @@ class PinchEnv(FingerBaseEnv):
         self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
         self.observation_space = observation_box(self)
         self._episode: dict[str, Any] = {}
-        self._rows = np.arange(1)
+        self._rows = slice(None)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
@@ -181,9 +181,8 @@ class PinchEnv(FingerBaseEnv):
         if self._task.withdraw_now()[0]:
             self._sim.set_support(False)
         summary, _ = self._step_sim(self._task.targets(a)[0])
-        reward, fell, arrays = self._task.after_step(a, self._ro[None, :], summary[None, :], self._rows)
-        info = {k: v[0].item() for k, v in arrays.items()}
-        return self._obs(), float(reward[0]), bool(fell[0]), False, info
+        reward, fell, info = self._task.after_step_one(a[0], self._ro, summary)
+        return self._obs(), reward, fell, False, info
 
     def _obs(self) -> np.ndarray:
         return self._clip_obs(self._task.observe(self._ro[None, :])[0])

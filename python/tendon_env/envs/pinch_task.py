@@ -6,6 +6,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import math
+
 import numpy as np
 
 from .._validation import check_number
@@ -99,65 +101,128 @@ class PinchTask:
         """Envs whose support withdraws before this step."""
         return self.steps == self.withdraw_step
 
-    def _col(self, ro: np.ndarray, name: str) -> np.ndarray:
-        return ro[:, self.layout[name]]
-
     def observe(self, ro: np.ndarray) -> np.ndarray:
         """Observations (N, 35 + m), unclipped."""
-        c = lambda k: self._col(ro, k)  # noqa: E731
+        L = self.layout
         return np.concatenate(
-            [c("q"), c("qdot"), c("tendon_forces"), c("tip_position"), c("tip_velocity"), c("tip_force"),
-             c("object_position") - self.pad_top, c("object_linear_velocity"), c("object_orientation"),
-             self.target_force[:, None], c("support_enabled"), self.prev_action],
+            # q, q̇, f_t and x, ẋ, f are contiguous in the readout layout (tendon_sim::flat).
+            [ro[:, L["q"].start : L["joint_torques"].start], ro[:, L["tip_position"].start : L["tip_contact_point"].start],
+             ro[:, L["object_position"]] - self.pad_top, ro[:, L["object_linear_velocity"]], ro[:, L["object_orientation"]],
+             self.target_force[:, None], ro[:, L["support_enabled"]], self.prev_action],
             axis=1,
         )
 
-    def after_step(self, actions: np.ndarray, ro: np.ndarray, summary: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-        """Updates the rows ``rows`` after a step; returns (reward, terminated, info arrays) for them."""
-        ro, su = ro[rows], summary[rows]
+    def after_step(self, actions: np.ndarray, ro: np.ndarray, summary: np.ndarray, rows: np.ndarray | slice) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        """Updates the rows ``rows`` (an index array, or ``slice(None)`` for all) after a step;
+        returns (reward, terminated, info arrays) for them."""
+        L, F, w = self.layout, self.fields, self.weights
+        if not isinstance(rows, slice):
+            ro, su = ro[rows], summary[rows]
+        else:
+            su = summary
         self.steps[rows] += 1
         self.prev_action[rows] = np.clip(actions[rows], -1.0, 1.0)
-        obj = self._col(ro, "object_position")
-        newly = ~self.pinched[rows] & (self._col(ro, "support_enabled")[:, 0] < 0.5)
-        idx = rows[newly]
-        self.pinched_at[idx] = obj[newly]
-        self.pinched[idx] = True
-        f_n = -self._col(ro, "tip_force")[:, 2]
-        f_star = self.target_force[rows]
-        in_contact = self._col(ro, "in_contact")[:, 0] > 0.5
-        fell = (obj[:, 2] < self.pad_top[2] - 0.01) | (np.linalg.norm(obj - self.start_object[rows], axis=1) > 0.03)
+        obj = ro[:, L["object_position"]]
         pinched = self.pinched[rows]
-        slip = np.where(pinched, np.linalg.norm(obj - self.pinched_at[rows], axis=1), 0.0)
+        newly = ~pinched & (ro[:, L["support_enabled"].start] < 0.5)
+        if newly.any():
+            idx = np.arange(self.n)[rows][newly]
+            self.pinched_at[idx] = obj[newly]
+            self.pinched[idx] = True
+            pinched = self.pinched[rows]
+        f_n = -ro[:, L["tip_force"].start + 2]
+        f_star = self.target_force[rows]
+        in_contact = ro[:, L["in_contact"].start] > 0.5
+        # Distances from the start, from the pinch point and to the grasp point (top face
+        # centre lifted by the pad radius), in one pass.
+        grasp = obj.copy()
+        grasp[:, 2] += self.size[rows] + self.tip_radius
+        d = np.stack([obj - self.start_object[rows], obj - self.pinched_at[rows], ro[:, L["tip_position"]] - grasp])
+        dist = np.sqrt((d * d).sum(axis=2))
+        fell = (obj[:, 2] < self.pad_top[2] - 0.01) | (dist[0] > 0.03)
+        slip = np.where(pinched, dist[1], 0.0)
         held = pinched & ~fell & (slip < SLIP_LIMIT_M)
         err = np.abs(f_n - f_star) / f_star
-        ok = held & in_contact & (err <= FORCE_TOLERANCE)
-        self.streak[rows] = np.where(ok, self.streak[rows] + 1, 0)
-        top = obj + np.stack([np.zeros_like(f_n), np.zeros_like(f_n), self.size[rows] + self.tip_radius], axis=1)
-        dist = np.linalg.norm(self._col(ro, "tip_position") - top, axis=1)
-        ticks = su[:, self.fields["ticks"]]
-        w = self.weights
+        streak = np.where(held & in_contact & (err <= FORCE_TOLERANCE), self.streak[rows] + 1, 0)
+        self.streak[rows] = streak
         terms = {
-            "approach": -w["approach"] * np.minimum(dist / 0.02, 1.0),
+            "approach": -w["approach"] * np.minimum(dist[2] / 0.02, 1.0),
             "force": np.where(in_contact, w["force"] * (1.0 - np.minimum(err, 1.0)), 0.0),
             "hold": np.where(held, w["hold"], 0.0),
-            "saturation": -w["saturation"] * 0.5 * (su[:, self.fields["tendon_range_ticks"]] + su[:, self.fields["torque_scaled_ticks"]]) / ticks,
+            "saturation": -w["saturation"] * 0.5 * (su[:, F["tendon_range_ticks"]] + su[:, F["torque_scaled_ticks"]]) / su[:, F["ticks"]],
             "excess_force": -w["excess_force"] * np.maximum(0.0, f_n - 2.0 * f_star) / f_star,
             "drop": np.where(fell, -w["drop"], 0.0),
         }
-        reward = np.zeros(len(rows))
-        for t in REWARD_TERMS:
-            reward = reward + terms[t]
+        reward = terms["approach"] + terms["force"] + terms["hold"] + terms["saturation"] + terms["excess_force"] + terms["drop"]
+        counts = su[:, 1:4].astype(np.int64)  # tension_saturated, tendon_range, torque_scaled ticks
         info = {f"reward_{k}": terms[k] for k in REWARD_TERMS}
         info.update(
-            is_success=pinched & (self.streak[rows] >= self.hold_window),
+            is_success=pinched & (streak >= self.hold_window),
             grip_force_n=f_n,
-            target_force_n=f_star.copy(),
+            target_force_n=f_star,
             slip_m=slip,
             in_contact=in_contact,
             object_fell=fell,
-            tension_saturated_ticks=su[:, self.fields["tension_saturated_ticks"]].astype(np.int64),
-            tendon_range_ticks=su[:, self.fields["tendon_range_ticks"]].astype(np.int64),
-            torque_scaled_ticks=su[:, self.fields["torque_scaled_ticks"]].astype(np.int64),
-            peak_tendon_force_n=su[:, self.fields["peak_tendon_force_n"]].copy(),
+            tension_saturated_ticks=counts[:, 0],
+            tendon_range_ticks=counts[:, 1],
+            torque_scaled_ticks=counts[:, 2],
+            peak_tendon_force_n=su[:, F["peak_tendon_force_n"]],
+        )
+        return reward, fell, info
+
+    def after_step_one(self, action: np.ndarray, ro: np.ndarray, su: np.ndarray) -> tuple[float, bool, dict[str, Any]]:
+        """``after_step`` for a single env (row 0) in plain floats: the same operations in the
+        same order, hence bit-identical to the row-wise version (the vector-vs-single tests
+        check it), at a fraction of the cost of numpy on 1-element arrays."""
+        L, F, w = self.layout, self.fields, self.weights
+        self.steps[0] += 1
+        self.prev_action[0] = np.clip(action, -1.0, 1.0)
+        o = L["object_position"].start
+        ox, oy, oz = float(ro[o]), float(ro[o + 1]), float(ro[o + 2])
+        if not self.pinched[0] and ro[L["support_enabled"].start] < 0.5:
+            self.pinched_at[0] = (ox, oy, oz)
+            self.pinched[0] = True
+        pinched = bool(self.pinched[0])
+        f_n = -float(ro[L["tip_force"].start + 2])
+        f_star = float(self.target_force[0])
+        in_contact = bool(ro[L["in_contact"].start] > 0.5)
+
+        def norm(a: float, b: float, c: float) -> float:
+            return math.sqrt(a * a + b * b + c * c)
+
+        sx, sy, sz = (float(v) for v in self.start_object[0])
+        px, py, pz = (float(v) for v in self.pinched_at[0])
+        t = L["tip_position"].start
+        gz = oz + (float(self.size[0]) + self.tip_radius)
+        d_start = norm(ox - sx, oy - sy, oz - sz)
+        d_pinch = norm(ox - px, oy - py, oz - pz)
+        d_tip = norm(float(ro[t]) - ox, float(ro[t + 1]) - oy, float(ro[t + 2]) - gz)
+        fell = bool(oz < self.pad_top[2] - 0.01 or d_start > 0.03)
+        slip = d_pinch if pinched else 0.0
+        held = pinched and not fell and slip < SLIP_LIMIT_M
+        err = abs(f_n - f_star) / f_star
+        streak = int(self.streak[0]) + 1 if (held and in_contact and err <= FORCE_TOLERANCE) else 0
+        self.streak[0] = streak
+        terms = {
+            "approach": -w["approach"] * min(d_tip / 0.02, 1.0),
+            "force": w["force"] * (1.0 - min(err, 1.0)) if in_contact else 0.0,
+            "hold": w["hold"] if held else 0.0,
+            "saturation": -w["saturation"] * 0.5 * (float(su[F["tendon_range_ticks"]]) + float(su[F["torque_scaled_ticks"]])) / float(su[F["ticks"]]),
+            "excess_force": -w["excess_force"] * max(0.0, f_n - 2.0 * f_star) / f_star,
+            "drop": -w["drop"] if fell else 0.0,
+        }
+        reward = terms["approach"] + terms["force"] + terms["hold"] + terms["saturation"] + terms["excess_force"] + terms["drop"]
+        info: dict[str, Any] = {f"reward_{k}": terms[k] for k in REWARD_TERMS}
+        info.update(
+            is_success=pinched and streak >= self.hold_window,
+            grip_force_n=f_n,
+            target_force_n=f_star,
+            slip_m=slip,
+            in_contact=in_contact,
+            object_fell=fell,
+            tension_saturated_ticks=int(su[1]),
+            tendon_range_ticks=int(su[2]),
+            torque_scaled_ticks=int(su[3]),
+            peak_tendon_force_n=float(su[F["peak_tendon_force_n"]]),
         )
         return reward, fell, info
