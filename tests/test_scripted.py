@@ -1,0 +1,62 @@
+"""The scripted pinch (tendon_env.scripted) succeeds on nominal and randomised episodes, on single
+and vector envs alike."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import tendon_env
+from tendon_env.scripted import ScriptedPinch
+
+NOMINAL = dict(
+    object_size_range_m=(0.012, 0.012), object_mass_range_kg=(0.03, 0.03), object_friction_range=(0.8, 0.8),
+    object_offset_range_m=(0.0, 0.0), target_force_range_n=(3.0, 3.0), tendon_stiffness_scale_range=(1.0, 1.0),
+)
+
+
+def run_episode(env: gym.Env, policy: ScriptedPinch, seed: int) -> dict:
+    obs, _ = env.reset(seed=seed)
+    state, start = None, True
+    while True:
+        action, state = policy.predict(obs, state, np.array([start]))
+        start = False
+        obs, _, term, trunc, info = env.step(action)
+        if term or trunc:
+            return info
+
+
+@pytest.mark.parametrize("kwargs", [NOMINAL, {}], ids=["nominal", "randomised"])
+def test_scripted_pinch_succeeds(kwargs) -> None:
+    env = gym.make("tendon_env/Pinch-v0", **kwargs)
+    infos = [run_episode(env, ScriptedPinch(), seed) for seed in range(4)]
+    assert all(i["is_success"] for i in infos), [(i["grip_force_n"], i["target_force_n"], i["slip_m"]) for i in infos]
+    for i in infos:
+        assert abs(i["grip_force_n"] - i["target_force_n"]) <= 0.2 * i["target_force_n"]
+        assert i["slip_m"] < 0.005 and not i["object_fell"]
+
+
+def test_scripted_pinch_runs_batched_on_the_vector_env() -> None:
+    n = 4
+    env = tendon_env.make_vec(num_envs=n, autoreset_mode="same_step", **NOMINAL)
+    obs, _ = env.reset(seed=0)
+    policy = ScriptedPinch()
+    state, start = None, np.ones(n, bool)
+    successes = []
+    for _ in range(250):
+        action, state = policy.predict(obs, state, start)
+        obs, _, term, trunc, info = env.step(action)
+        start = term | trunc
+        if start.any():
+            successes.extend(info["final_info"]["is_success"][start].tolist())
+    assert successes and all(successes)
+
+
+def test_to_action_inverts_the_env_mapping() -> None:
+    env = gym.make("tendon_env/Pinch-v0").unwrapped
+    rng = np.random.default_rng(0)
+    a = rng.uniform(-1, 1, (5, 6))
+    t = env._task.targets(a)
+    back = ScriptedPinch.to_action(t[:, :3], t[:, 6:])
+    assert np.allclose(back, a, atol=1e-6)

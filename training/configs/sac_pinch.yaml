@@ -1,0 +1,20 @@
+# SAC on the native Pinch-v0 batch. Every key is documented in training/train.py.
+algo: sac
+seed: 0
+n_envs: 8
+num_threads: 0
+total_timesteps: 500000
+env_kwargs: {}
+normalize: {norm_obs: true, norm_reward: false, clip_obs: 10.0, gamma: 0.99}
+hyperparams:
+  learning_rate: 0.0003
+  buffer_size: 300000
+  batch_size: 256
+  learning_starts: 5000
+  train_freq: 1
+  gradient_steps: 1
+  gamma: 0.99
+  tau: 0.005
+  policy_kwargs: {net_arch: [256, 256]}
+eval: {every_steps: 50000, episodes: 32, seed: 100000}
+checkpoint_every_steps: 100000

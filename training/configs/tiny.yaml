@@ -1,0 +1,11 @@
+# A smoke-test configuration (tests use it): a few thousand PPO steps.
+algo: ppo
+seed: 0
+n_envs: 2
+num_threads: 1
+total_timesteps: 1024
+env_kwargs: {}
+normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0, gamma: 0.99}
+hyperparams: {n_steps: 256, batch_size: 256, n_epochs: 1}
+eval: {every_steps: 512, episodes: 2, seed: 100000}
+checkpoint_every_steps: 512
