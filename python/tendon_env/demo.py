@@ -19,8 +19,10 @@ import tendon_env  # noqa: F401  (registers the envs)
 
 
 def rollout(out_dir: Path, steps: int = 150, seed: int = 0) -> dict[str, float]:
-    """Runs one random episode (at most ``steps`` steps), recording it; returns summed terms."""
-    out_dir.mkdir(parents=True, exist_ok=True)
+    """Runs one random episode (at most ``steps`` steps), recording it; returns summed terms.
+
+    RecordVideo creates ``out_dir`` (and warns when it already holds videos, which it overwrites).
+    """
     env = RecordVideo(gym.make("tendon_env/Pinch-v0", render_mode="rgb_array"), str(out_dir), name_prefix="pinch", episode_trigger=lambda e: e == 0, disable_logger=True)
     env.reset(seed=seed)
     env.action_space.seed(seed)
