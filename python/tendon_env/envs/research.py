@@ -4,6 +4,7 @@ paper's own plants, with every control tick of a step in ``info``."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -23,12 +24,13 @@ class _ResearchEnv(FingerBaseEnv):
     _law_kind = ""
     _act_dim = 0
 
-    def __init__(self, *, controller: str, plant: str, action_scale: str, sim_params: dict[str, Any] | None, render_mode: str | None, render_width: int, render_height: int) -> None:
+    def __init__(self, *, controller: str, plant: str, action_scale: str, si_bounds: Callable[[dict[str, Any]], tuple[np.ndarray, np.ndarray]], sim_params: dict[str, Any] | None, render_mode: str | None, render_width: int, render_height: int) -> None:
         laws = _core.JOINT_LAWS if self._law_kind == "joint" else _core.CARTESIAN_LAWS
         check_choice("controller", controller, laws)
         self.action_scale = check_choice("action_scale", action_scale, ("normalized", "si"))
         self.controller = controller
         super().__init__(law_kind=self._law_kind, law=controller, plant=plant, sim_params=sim_params, render_mode=render_mode, render_width=render_width, render_height=render_height)
+        self._bounds = si_bounds(self._nominal)
         if action_scale == "normalized":
             self.action_space = spaces.Box(-1.0, 1.0, (self._act_dim,), np.float32)
         else:
@@ -42,7 +44,8 @@ class _ResearchEnv(FingerBaseEnv):
         )
 
     def _si_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        raise NotImplementedError  # pragma: no cover - abstract
+        """(low, high) of the SI targets (from the subclass's ``si_bounds``)."""
+        return self._bounds
 
     def _si(self, a: np.ndarray) -> np.ndarray:
         """Action → SI targets (x_d/f_d or q_d/τ_d)."""
@@ -105,12 +108,13 @@ class FingerJointEnv(_ResearchEnv):
     def __init__(self, *, controller: str = "generic", plant: str = "rapier", action_scale: str = "normalized", tau_range_nm: float = 0.2, sim_params: dict[str, Any] | None = None, render_mode: str | None = None, render_width: int = 256, render_height: int = 256, **unknown: Any) -> None:
         reject_unknown("keyword argument", unknown)
         self.tau_range_nm = float(check_number("tau_range_nm", tau_range_nm, lo=1e-6, hi=10.0))
-        super().__init__(controller=controller, plant=plant, action_scale=action_scale, sim_params=sim_params, render_mode=render_mode, render_width=render_width, render_height=render_height)
 
-    def _si_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        limits = np.array(self._nominal["core"]["geometry"]["joint_limits_rad"], dtype=np.float64)
-        t = np.full(4, self.tau_range_nm)
-        return np.concatenate([limits[:, 0], -t]), np.concatenate([limits[:, 1], t])
+        def bounds(nominal: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+            limits = np.array(nominal["core"]["geometry"]["joint_limits_rad"], dtype=np.float64)
+            t = np.full(4, self.tau_range_nm)
+            return np.concatenate([limits[:, 0], -t]), np.concatenate([limits[:, 1], t])
+
+        super().__init__(controller=controller, plant=plant, action_scale=action_scale, si_bounds=bounds, sim_params=sim_params, render_mode=render_mode, render_width=render_width, render_height=render_height)
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         s = self._si(as_action(action, (8,)))
@@ -143,10 +147,11 @@ class FingerCartesianEnv(_ResearchEnv):
 
     def __init__(self, *, controller: str = "generic", plant: str = "rapier", action_scale: str = "normalized", sim_params: dict[str, Any] | None = None, render_mode: str | None = None, render_width: int = 256, render_height: int = 256, **unknown: Any) -> None:
         reject_unknown("keyword argument", unknown)
-        super().__init__(controller=controller, plant=plant, action_scale=action_scale, sim_params=sim_params, render_mode=render_mode, render_width=render_width, render_height=render_height)
 
-    def _si_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        return np.concatenate([WORKSPACE_CENTER_M - WORKSPACE_HALF_M, FORCE_LOW_N]), np.concatenate([WORKSPACE_CENTER_M + WORKSPACE_HALF_M, FORCE_HIGH_N])
+        def bounds(_nominal: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+            return np.concatenate([WORKSPACE_CENTER_M - WORKSPACE_HALF_M, FORCE_LOW_N]), np.concatenate([WORKSPACE_CENTER_M + WORKSPACE_HALF_M, FORCE_HIGH_N])
+
+        super().__init__(controller=controller, plant=plant, action_scale=action_scale, si_bounds=bounds, sim_params=sim_params, render_mode=render_mode, render_width=render_width, render_height=render_height)
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         s = self._si(as_action(action, (6,)))
