@@ -1,0 +1,30 @@
+algo: ppo
+seed: 0
+n_envs: 16
+num_threads: 0
+total_timesteps: 2000000
+env_kwargs: {}
+normalize:
+  norm_obs: true
+  norm_reward: true
+  clip_obs: 10.0
+  gamma: 0.99
+hyperparams:
+  n_steps: 256
+  batch_size: 1024
+  n_epochs: 5
+  learning_rate: 0.0003
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs:
+    net_arch:
+    - 256
+    - 256
+    log_std_init: -1.0
+eval:
+  every_steps: 100000
+  episodes: 32
+  seed: 100000
+checkpoint_every_steps: 200000
