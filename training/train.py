@@ -111,6 +111,9 @@ def plot_curve(out: Path) -> None:
     ax[0].set(xlabel="env steps", ylabel="success rate", ylim=(-0.02, 1.02), title="evaluation (fixed seeds)")
     ax[1].plot(steps, [float(r["mean_return"]) for r in rows], marker="o", color="C1")
     ax[1].set(xlabel="env steps", ylabel="mean return")
+    for a in ax:
+        a.ticklabel_format(axis="x", style="sci", scilimits=(0, 0))
+        a.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(out / "learning_curve.png", dpi=110)
     plt.close(fig)
