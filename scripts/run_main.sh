@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# The main job. For now: the paper's Figs. 5–9 through the research envs (PNG + CSV + coupling
-# table) and a short random-policy Pinch-v0 rollout with a saved video, into out/.
+# The main job: the shipped PPO policy against the scripted grasp on 200 held-out randomised
+# Pinch-v0 episodes (and the same seeds under nominal conditions) → results/benchmark.md, plots
+# and an animated GIF. Builds and installs the package into .venv first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-out="${1:-out}"
-. scripts/env.sh plots
-"$PY" -m tendon_env.paper "$out/paper_figures"
-"$PY" -m tendon_env.demo "$out/rollout"
+out="${1:-results}"
+. scripts/env.sh "sb3,plots"
+"$PY" training/benchmark.py --policy scripted --policy training/policies/ppo_pinch --episodes 200 --out "$out"

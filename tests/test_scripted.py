@@ -10,10 +10,19 @@ import pytest
 import tendon_env
 from tendon_env.scripted import ScriptedPinch
 
-NOMINAL = dict(
-    object_size_range_m=(0.012, 0.012), object_mass_range_kg=(0.03, 0.03), object_friction_range=(0.8, 0.8),
-    object_offset_range_m=(0.0, 0.0), target_force_range_n=(3.0, 3.0), tendon_stiffness_scale_range=(1.0, 1.0),
-)
+NOMINAL = {**tendon_env.nominal_conditions(), "target_force_range_n": (3.0, 3.0)}
+
+
+def test_nominal_conditions_are_the_scene_defaults() -> None:
+    env = gym.make("tendon_env/Pinch-v0", **tendon_env.nominal_conditions())
+    _, info = env.reset(seed=3)
+    obj = info["episode"]["object"]
+    assert (obj["size_m"], obj["mass_kg"], obj["friction"], obj["offset_m"]) == (0.012, 0.03, 0.8, [0.0, 0.0])
+    assert info["episode"]["tendon_stiffness_scale"] == 1.0
+    assert 2.0 <= info["target_force_n"] <= 5.0  # the command is still drawn
+    # A scene with another object gives other nominal values.
+    other = tendon_env.nominal_conditions({"scene": {"object": {"size_m": 0.01}}})
+    assert other["object_size_range_m"] == (0.01, 0.01)
 
 
 def run_episode(env: gym.Env, policy: ScriptedPinch, seed: int) -> dict:

@@ -1,4 +1,6 @@
-"""training/train.py runs a tiny config end to end, writes a loadable model, and resumes."""
+"""Training and benchmark scripts: train.py runs a tiny config end to end, writes a model that
+benchmark.py loads, and resumes; benchmark.py writes its report, plots and animation
+reproducibly; the rl-zoo3 entry starts."""
 
 from __future__ import annotations
 
@@ -39,15 +41,71 @@ def test_train_tiny_config_end_to_end_and_resume(tmp_path) -> None:
     model = PPO.load(out / "model.zip", device="cpu")
     action, _ = model.predict(env.reset(), deterministic=True)
     assert action.shape == (2, 6) and np.isfinite(action).all()
+    # benchmark.py loads the trained model next to the scripted grasp.
+    bench = tmp_path / "bench"
+    cmd = [sys.executable, str(ROOT / "training" / "benchmark.py"), "--policy", "scripted", "--policy", str(out), "--episodes", "2", "--n-envs", "2", "--out", str(bench)]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600, check=True)
+    report = (bench / "benchmark.md").read_text()
+    assert report.count("| ppo:run |") == 2 and report.count("| scripted |") == 2, done.stdout + done.stderr
     # Resume: continues from the newest checkpoint up to the new total.
     resumed = train(out, "--resume", "--total-timesteps", "2048")
     assert "resuming from" in resumed.stdout and "trained 2048 steps" in resumed.stdout, resumed.stdout + resumed.stderr
+    # One evaluation per period across the two runs, the wall time continuing.
+    with (out / "eval.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    steps, wall = [int(r["timesteps"]) for r in rows], [float(r["wall_s"]) for r in rows]
+    assert steps == sorted(set(steps)) and steps[-1] >= 2048 and len(steps) == 4, steps
+    assert wall == sorted(wall)
+
+
+def benchmark(out: Path, *extra: str) -> str:
+    cmd = [sys.executable, str(ROOT / "training" / "benchmark.py"), "--policy", "scripted", "--episodes", "4", "--out", str(out), *extra]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600, check=True)
+    return (out / "benchmark.md").read_text()
 
 
 def test_benchmark_writes_the_report_plots_and_animation(tmp_path) -> None:
-    cmd = [sys.executable, str(ROOT / "training" / "benchmark.py"), "--policy", "scripted", "--episodes", "4", "--n-envs", "2", "--out", str(tmp_path)]
-    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600, check=True)
-    report = (tmp_path / "benchmark.md").read_text()
-    assert "| scripted |" in report, done.stdout + done.stderr
+    report = benchmark(tmp_path / "a", "--n-envs", "2")
+    assert "## Held-out randomised episodes (4)" in report and "## Nominal conditions (4, randomisation off)" in report
+    rows = [line for line in report.splitlines() if line.startswith("| scripted |")]
+    assert len(rows) == 2
+    success = [float(r.split("|")[2].split()[0]) for r in rows]
+    assert all(0.0 <= s <= 1.0 for s in success)
     for name in ("success_vs_target.png", "success_vs_size.png", "traces.png", "pinch.gif"):
-        assert (tmp_path / name).stat().st_size > 1000, name
+        assert (tmp_path / "a" / name).stat().st_size > 1000, name
+    from PIL import Image
+
+    with Image.open(tmp_path / "a" / "pinch.gif") as gif:
+        assert gif.n_frames > 50
+    # The same seeds give the same report, whatever the number of envs.
+    assert benchmark(tmp_path / "b", "--n-envs", "3") == report
+
+
+def test_benchmark_rejects_a_missing_policy(tmp_path) -> None:
+    cmd = [sys.executable, str(ROOT / "training" / "benchmark.py"), "--policy", str(tmp_path / "nope"), "--episodes", "1", "--out", str(tmp_path)]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert done.returncode != 0 and "nope" in done.stderr
+
+
+def zoo(tmp_path: Path, *extra: str) -> Path:
+    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "tendon_env/Pinch-v0", "--gym-packages", "tendon_env", "-n", "256", "--seed", "0", "-f", str(tmp_path), *extra]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-4000:]
+    (model,) = (tmp_path / "ppo").glob("tendon_env-Pinch-v0_*/tendon_env-Pinch-v0.zip")
+    return model
+
+
+def test_rl_zoo3_entry_starts(tmp_path) -> None:
+    """The issue's command, with the zoo's default hyperparameters, trains and saves a model."""
+    from stable_baselines3 import PPO
+
+    model = PPO.load(zoo(tmp_path), device="cpu")
+    assert model.observation_space.shape == (43,) and model.action_space.shape == (6,)
+
+
+def test_rl_zoo3_with_the_shipped_hyperparameters(tmp_path) -> None:
+    model = zoo(tmp_path, "--conf-file", str(ROOT / "training" / "rl_zoo3" / "ppo.yml"), "--env-kwargs", "w_force:3.0", "w_saturation:1.0")
+    assert (model.parent / "tendon_env-Pinch-v0" / "vecnormalize.pkl").exists()
+    config = (model.parent / "tendon_env-Pinch-v0" / "config.yml").read_text()
+    assert "log_std_init=-1.5" in config
+

@@ -6,8 +6,10 @@ a report with plots and an animation.
 A policy is ``scripted`` (tendon_env.scripted.ScriptedPinch) or a training output directory
 holding ``model.zip``, ``vecnormalize.pkl`` and ``config.yaml`` (training/train.py). Episode
 seeds start at ``--seed`` (default 900000), disjoint from training (``seed`` + env index) and
-evaluation (100000 + i) seeds. Writes ``OUT/benchmark.md``, ``OUT/success_vs_*.png``,
-``OUT/traces.png`` and ``OUT/pinch.gif``.
+evaluation (100000 + i) seeds. Each policy runs the set twice: with Pinch-v0's default
+randomisation and under nominal conditions (``tendon_env.nominal_conditions()``: randomisation off).
+Writes ``OUT/benchmark.md``, ``OUT/success_vs_target.png``, ``OUT/success_vs_size.png``,
+``OUT/traces.png`` and ``OUT/pinch.gif``; the same arguments give the same report.
 """
 
 from __future__ import annotations
@@ -56,11 +58,15 @@ class Policy:
         from stable_baselines3 import PPO, SAC
 
         run = Path(spec)
+        missing = [f for f in ("model.zip", "vecnormalize.pkl", "config.yaml") if not (run / f).is_file()]
+        if missing:
+            raise SystemExit(f"--policy {spec}: not a training output directory (missing {', '.join(missing)}); give 'scripted' or a train.py --out (or its best/)")
         algo = "sac" if "algo: sac" in (run / "config.yaml").read_text() else "ppo"
         self._model = (SAC if algo == "sac" else PPO).load(run / "model.zip", device="cpu")
         with open(run / "vecnormalize.pkl", "rb") as f:
             self._norm = pickle.load(f)
-        self.name, self._scripted = f"{algo}:{run.name}", None
+        name = run.resolve().parent.name if run.name == "best" else run.name
+        self.name, self._scripted = f"{algo}:{name}", None
 
     def act(self, obs: np.ndarray, state: Any, starts: np.ndarray) -> tuple[np.ndarray, Any]:
         if self._scripted is not None:
@@ -69,9 +75,10 @@ class Policy:
         return action, None
 
 
-def run_policy(policy: Policy, seeds: list[int], n_envs: int, progress: Any) -> list[Episode]:
-    """Runs every seed once on a native vector env; returns per-episode traces."""
-    env = tendon_env.make_vec(num_envs=n_envs, autoreset_mode="same_step")
+def run_policy(policy: Policy, seeds: list[int], n_envs: int, progress: Any, env_kwargs: dict[str, Any] | None = None) -> list[Episode]:
+    """Runs every seed once on a native vector env of Pinch-v0 (default arguments unless
+    ``env_kwargs``); returns per-episode traces."""
+    env = tendon_env.make_vec(num_envs=n_envs, autoreset_mode="same_step", **(env_kwargs or {}))
     todo = list(seeds)
     episodes: list[Episode] = []
     current: list[Episode | None] = [None] * n_envs
@@ -148,6 +155,7 @@ def metrics(eps: list[Episode]) -> dict[str, float]:
         "range_frac": sum(e.range_ticks for e in eps) / ticks,
         "scaled_frac": sum(e.scaled_ticks for e in eps) / ticks,
         "slip_mm": float(np.median([e.slip_m for e in eps])) * 1e3,
+        "slip_max_mm": float(np.max([e.slip_m for e in eps])) * 1e3,
     }
 
 
@@ -211,38 +219,66 @@ def animation(policies: list[Policy], seed: int, out: Path, size: int = 160) -> 
     joined[0].save(out / "pinch.gif", save_all=True, append_images=joined[1:], duration=60, loop=0)
 
 
+HEADER = (
+    "| policy | success (95 % CI) | time to stable grasp [s] (median) | grip-force RMS error, hold phase [N] (median) | peak tendon force [N] | ticks with tendon-range flag | ticks with torque scaling | slip [mm] (median / max) |",
+    "|---|---|---|---|---|---|---|---|",
+)
+
+
+def table(rows: dict[str, dict[str, float]]) -> list[str]:
+    return [*HEADER] + [
+        f"| {name} | {m['success']:.3f} ({m['ci_lo']:.3f}–{m['ci_hi']:.3f}) | {m['time_to_stable_s']:.2f} | {m['force_rms_n']:.3f} | {m['peak_tendon_n']:.1f} "
+        f"| {100 * m['range_frac']:.2f} % | {100 * m['scaled_frac']:.2f} % | {m['slip_mm']:.3f} / {m['slip_max_mm']:.1f} |"
+        for name, m in rows.items()
+    ]
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--policy", action="append", required=True, help="'scripted' or a training output directory")
-    p.add_argument("--episodes", type=int, default=200)
-    p.add_argument("--seed", type=int, default=900_000)
-    p.add_argument("--n-envs", type=int, default=8)
+    p.add_argument("--episodes", type=int, default=200, help="episodes per policy and condition set (default 200)")
+    p.add_argument("--seed", type=int, default=900_000, help="first episode seed (default 900000)")
+    p.add_argument("--n-envs", type=int, default=8, help="native vector envs per policy (results do not depend on it)")
     p.add_argument("--out", type=Path, default=Path("results"))
     a = p.parse_args(argv)
+    if a.episodes < 1:
+        p.error("--episodes must be at least 1")
+    import torch
     from tqdm import tqdm
 
+    torch.set_num_threads(1)  # one intra-op thread: the same floating-point sums on every machine
     a.out.mkdir(parents=True, exist_ok=True)
     policies = [Policy(s) for s in a.policy]
     seeds = list(range(a.seed, a.seed + a.episodes))
-    results: dict[str, list[Episode]] = {}
-    with tqdm(total=len(policies) * a.episodes, desc="episodes") as bar:
-        for pol in policies:
-            results[pol.name] = run_policy(pol, seeds, a.n_envs, bar)
-    rows = {name: metrics(eps) for name, eps in results.items()}
-    plots(results, a.out)
+    sets = {"randomised": {}, "nominal": tendon_env.nominal_conditions()}
+    results: dict[str, dict[str, list[Episode]]] = {k: {} for k in sets}
+    with tqdm(total=len(sets) * len(policies) * a.episodes, desc="episodes") as bar:
+        for cond, kwargs in sets.items():
+            for pol in policies:
+                results[cond][pol.name] = run_policy(pol, seeds, a.n_envs, bar, kwargs)
+    rows = {cond: {name: metrics(eps) for name, eps in res.items()} for cond, res in results.items()}
+    plots(results["randomised"], a.out)
     animation(policies, seeds[0], a.out)
+    command = f"python training/benchmark.py {' '.join('--policy ' + s for s in a.policy)} --episodes {a.episodes} --seed {a.seed}"
+    nominal = ", ".join(f"{k.removesuffix('_range').removesuffix('_m').removesuffix('_kg')} {v[0]:g}" for k, v in sets["nominal"].items())
     lines = [
         "# Pinch-v0 benchmark", "",
-        f"{a.episodes} held-out randomised episodes (seeds {seeds[0]}–{seeds[-1]}), the same for every policy. "
-        f"Generated by `python training/benchmark.py {' '.join('--policy ' + s for s in a.policy)} --episodes {a.episodes} --seed {a.seed}`.", "",
-        "| policy | success (95 % CI) | time to stable grasp [s] (median) | grip-force RMS error, hold phase [N] (median) | peak tendon force [N] | ticks with tendon-range flag | ticks with torque scaling | slip [mm] (median) |",
-        "|---|---|---|---|---|---|---|---|",
+        f"Generated by `{command}`. Every policy runs the same episodes (seeds {seeds[0]}–{seeds[-1]}, disjoint from the "
+        "training seeds 0… and the evaluation seeds 100000…). Success: the object held (slip < 5 mm) with the grip force "
+        "within ±20 % of the target over the last second of the 5 s episode.", "",
+        f"## Held-out randomised episodes ({a.episodes})", "",
+        "Pinch-v0's default randomisation: object half-extent 9–14 mm, mass 10–50 g, friction 0.6–1.0, start offset "
+        "±3 mm, target grip force 2–5 N, tendon stiffness ×0.8–1.2.", "",
+        *table(rows["randomised"]), "",
+        f"## Nominal conditions ({a.episodes}, randomisation off)", "",
+        f"`tendon_env.nominal_conditions()`: {nominal}; the target grip force is still drawn from 2–5 N.", "",
+        *table(rows["nominal"]), "",
+        "![success vs target force](success_vs_target.png) ![success vs object size](success_vs_size.png)", "",
+        "![traces](traces.png)", "",
+        f"![one pinch per policy, seed {seeds[0]}: {', '.join(pol.name for pol in policies)}](pinch.gif)", "",
     ]
-    for name, m in rows.items():
-        lines.append(f"| {name} | {m['success']:.3f} ({m['ci_lo']:.3f}–{m['ci_hi']:.3f}) | {m['time_to_stable_s']:.2f} | {m['force_rms_n']:.3f} | {m['peak_tendon_n']:.1f} | {100 * m['range_frac']:.2f} % | {100 * m['scaled_frac']:.2f} % | {m['slip_mm']:.3f} |")
-    lines += ["", "![success vs target force](success_vs_target.png) ![success vs object size](success_vs_size.png)", "", "![traces](traces.png)", "", "![pinch](pinch.gif)", ""]
     (a.out / "benchmark.md").write_text("\n".join(lines))
-    print("\n".join(lines[4:4 + len(rows) + 2]))
+    print("\n".join(lines))
 
 
 if __name__ == "__main__":

@@ -6,10 +6,11 @@ Config keys (YAML): ``algo`` (ppo | sac), ``seed``, ``n_envs``, ``num_threads``,
 ``total_timesteps``, ``env_kwargs`` (PinchEnv keyword arguments), ``normalize`` (VecNormalize
 arguments), ``hyperparams`` (the SB3 algorithm's keyword arguments), ``eval`` (``every_steps``,
 ``episodes``, ``seed``: evaluation on a fixed seed set, the same every time), and
-``checkpoint_every_steps``.
+``checkpoint_every_steps`` and ``torch_threads`` (PyTorch's intra-op threads, default 1: the
+network is small and the simulation's rayon pool wants the cores).
 
 Writes into ``--out``: ``config.yaml`` (as run), ``model.zip`` + ``vecnormalize.pkl`` (final),
-``best/`` (best evaluation), ``checkpoints/`` (periodic, with VecNormalize statistics),
+``best/`` (best evaluation: model, statistics and config, loadable by benchmark.py), ``checkpoints/`` (periodic, with VecNormalize statistics),
 ``eval.csv`` (steps, wall time, mean return, success rate), ``tb/`` (TensorBoard) and
 ``learning_curve.png``. ``--resume`` continues from the newest checkpoint.
 """
@@ -24,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import torch
 import yaml
 from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback
@@ -32,7 +34,7 @@ from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 from tendon_env.sb3 import TendonVecEnv
 
 ALGOS = {"ppo": PPO, "sac": SAC}
-KEYS = {"algo", "seed", "n_envs", "num_threads", "total_timesteps", "env_kwargs", "normalize", "hyperparams", "eval", "checkpoint_every_steps"}
+KEYS = {"algo", "seed", "n_envs", "num_threads", "total_timesteps", "env_kwargs", "normalize", "hyperparams", "eval", "checkpoint_every_steps", "torch_threads"}
 
 
 def load_config(path: Path) -> dict[str, Any]:
@@ -65,11 +67,14 @@ def evaluate(model: Any, env: VecNormalize, episodes: int, seed: int) -> tuple[f
 class FixedSeedEval(BaseCallback):
     """Evaluates on the same seed set every ``every`` steps; saves the best model; logs eval.csv."""
 
-    def __init__(self, eval_env: VecNormalize, out: Path, every: int, episodes: int, seed: int, start_time: float) -> None:
+    def __init__(self, eval_env: VecNormalize, out: Path, every: int, episodes: int, seed: int, start_time: float, best: float = -np.inf) -> None:
         super().__init__()
         self.eval_env, self.out, self.every, self.episodes, self.seed = eval_env, out, every, episodes, seed
-        self.next_at, self.best, self.start_time = every, -np.inf, start_time
+        self.next_at, self.best, self.start_time = every, best, start_time
         self.csv = out / "eval.csv"
+
+    def _on_training_start(self) -> None:
+        self.next_at = (self.num_timesteps // self.every + 1) * self.every  # also after --resume
 
     def _on_step(self) -> bool:
         if self.num_timesteps < self.next_at:
@@ -87,11 +92,12 @@ class FixedSeedEval(BaseCallback):
             w.writerow([self.num_timesteps, round(wall, 1), round(mean, 3), round(success, 4)])
         self.logger.record("eval/mean_return", mean)
         self.logger.record("eval/success_rate", success)
-        if success + 1e-3 * mean > self.best:
+        if success + 1e-3 * mean > self.best:  # success first, the return breaks ties
             self.best = success + 1e-3 * mean
             (self.out / "best").mkdir(exist_ok=True)
             self.model.save(self.out / "best" / "model.zip")
             train_env.save(str(self.out / "best" / "vecnormalize.pkl"))
+            shutil.copy(self.out / "config.yaml", self.out / "best" / "config.yaml")
         return True
 
 
@@ -101,18 +107,24 @@ def plot_curve(out: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    if not (out / "eval.csv").exists():
+        return
     with (out / "eval.csv").open() as f:
         rows = list(csv.DictReader(f))
     if not rows:
         return
     steps = [int(r["timesteps"]) for r in rows]
-    fig, ax = plt.subplots(1, 2, figsize=(9, 3.2))
-    ax[0].plot(steps, [float(r["success_rate"]) for r in rows], marker="o")
+    success = [float(r["success_rate"]) for r in rows]
+    fig, ax = plt.subplots(1, 3, figsize=(12, 3.2))
+    ax[0].plot(steps, success, marker="o")
     ax[0].set(xlabel="env steps", ylabel="success rate", ylim=(-0.02, 1.02), title="evaluation (fixed seeds)")
-    ax[1].plot(steps, [float(r["mean_return"]) for r in rows], marker="o", color="C1")
-    ax[1].set(xlabel="env steps", ylabel="mean return")
+    ax[1].plot([float(r["wall_s"]) / 60 for r in rows], success, marker="o")
+    ax[1].set(xlabel="wall time [min]", ylabel="success rate", ylim=(-0.02, 1.02))
+    ax[2].plot(steps, [float(r["mean_return"]) for r in rows], marker="o", color="C1")
+    ax[2].set(xlabel="env steps", ylabel="mean return")
+    for i in (0, 2):
+        ax[i].ticklabel_format(axis="x", style="sci", scilimits=(0, 0))
     for a in ax:
-        a.ticklabel_format(axis="x", style="sci", scilimits=(0, 0))
         a.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(out / "learning_curve.png", dpi=110)
@@ -136,6 +148,7 @@ def main(argv: list[str] | None = None) -> None:
     a.out.mkdir(parents=True, exist_ok=True)
     (a.out / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
     algo = ALGOS[cfg["algo"]]
+    torch.set_num_threads(int(cfg.get("torch_threads", 1)))
     norm = cfg.get("normalize", {})
     ckpts = sorted((a.out / "checkpoints").glob("model_*_steps.zip"), key=lambda f: int(f.stem.split("_")[1]))
     env = make_env(cfg, cfg["n_envs"])
@@ -150,10 +163,22 @@ def main(argv: list[str] | None = None) -> None:
         env.seed(cfg["seed"])
         model = algo("MlpPolicy", env, seed=cfg["seed"], device="cpu", tensorboard_log=str(a.out / "tb"), verbose=0, **cfg.get("hyperparams", {}))
     ev = cfg.get("eval", {})
-    eval_env = VecNormalize(make_env(cfg, min(8, ev.get("episodes", 32))), training=False, norm_reward=False, clip_obs=norm.get("clip_obs", 10.0))
+    eval_env = VecNormalize(make_env(cfg, min(16, ev.get("episodes", 32))), training=False, norm_reward=False, clip_obs=norm.get("clip_obs", 10.0))
     start = time.time()
+    if a.resume and (a.out / "eval.csv").exists():
+        # Keep the evaluations up to the checkpoint; the wall time continues from the last one.
+        with (a.out / "eval.csv").open() as f:
+            rows = [r for r in csv.DictReader(f) if int(r["timesteps"]) <= model.num_timesteps]
+        with (a.out / "eval.csv").open("w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=["timesteps", "wall_s", "mean_return", "success_rate"])
+            w.writeheader()
+            w.writerows(rows)
+        start -= float(rows[-1]["wall_s"]) if rows else 0.0
+        best = max((float(r["success_rate"]) + 1e-3 * float(r["mean_return"]) for r in rows), default=-np.inf)
+    else:
+        best = -np.inf
     callbacks = CallbackList([
-        FixedSeedEval(eval_env, a.out, ev.get("every_steps", 100_000), ev.get("episodes", 32), ev.get("seed", 100_000), start),
+        FixedSeedEval(eval_env, a.out, ev.get("every_steps", 100_000), ev.get("episodes", 32), ev.get("seed", 100_000), start, best),
         CheckpointCallback(save_freq=max(1, cfg.get("checkpoint_every_steps", 200_000) // cfg["n_envs"]), save_path=str(a.out / "checkpoints"), name_prefix="model", save_vecnormalize=True),
     ])
     remaining = max(0, cfg["total_timesteps"] - model.num_timesteps)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import gymnasium as gym
 
 from . import _core, control
-from .envs import FingerCartesianEnv, FingerJointEnv, PinchEnv
+from .envs import FingerCartesianEnv, FingerJointEnv, PinchEnv, nominal_conditions
 from .errors import ConfigError, SimulationError, TendonEnvError
 from .vector import PinchVectorEnv, make_vec
 
@@ -17,6 +17,7 @@ __version__ = _core.__version__
 
 __all__ = [
     "PinchEnv",
+    "nominal_conditions",
     "FingerJointEnv",
     "FingerCartesianEnv",
     "TendonEnvError",

@@ -2,19 +2,24 @@
 algo: ppo
 seed: 0
 n_envs: 16
-num_threads: 0            # all cores
-total_timesteps: 2000000
-env_kwargs: {}            # PinchEnv keyword arguments (randomisation ranges, reward weights, ...)
+num_threads: 0            # rayon threads of the simulation: all cores
+torch_threads: 1          # the networks are small; leave the cores to the simulation
+total_timesteps: 2400000  # about 30 min on a 2-core machine
+# PinchEnv keyword arguments. Force tracking weighs 3× the default: the success test wants the
+# grip within ±20 % of the target, and at weight 1 PPO settles for a grip that ignores the target.
+# Objects down to 8.5 mm (default 9 mm): the smallest ones are the hardest to hold, so training
+# covers a little more than the benchmark asks.
+env_kwargs: {w_force: 3.0, w_saturation: 1.0, object_size_range_m: [0.0085, 0.014]}
 normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0, gamma: 0.99}
 hyperparams:
   n_steps: 256
   batch_size: 1024
-  n_epochs: 5
+  n_epochs: 10
   learning_rate: 0.0003
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
-  policy_kwargs: {net_arch: [256, 256], log_std_init: -1.0}
-eval: {every_steps: 100000, episodes: 32, seed: 100000}
-checkpoint_every_steps: 200000
+  policy_kwargs: {net_arch: [256, 256], log_std_init: -1.5}
+eval: {every_steps: 200000, episodes: 160, seed: 100000}
+checkpoint_every_steps: 400000

@@ -1,6 +1,6 @@
 """The Gymnasium environments of tendon_env."""
 
-from .pinch import PinchEnv
+from .pinch import PinchEnv, nominal_conditions
 from .research import FingerCartesianEnv, FingerJointEnv
 
-__all__ = ["PinchEnv", "FingerJointEnv", "FingerCartesianEnv"]
+__all__ = ["PinchEnv", "nominal_conditions", "FingerJointEnv", "FingerCartesianEnv"]

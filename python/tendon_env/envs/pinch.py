@@ -12,7 +12,7 @@ from .._validation import as_action, check_choice, check_number, check_range, re
 from .base import FingerBaseEnv
 from .pinch_task import FORCE_HIGH_N, FORCE_LOW_N, OPTIONS, WORKSPACE_CENTER_M, WORKSPACE_HALF_M, PinchTask
 
-__all__ = ["PinchEnv", "WORKSPACE_CENTER_M", "WORKSPACE_HALF_M", "FORCE_LOW_N", "FORCE_HIGH_N", "pinch_kwargs"]
+__all__ = ["PinchEnv", "WORKSPACE_CENTER_M", "WORKSPACE_HALF_M", "FORCE_LOW_N", "FORCE_HIGH_N", "pinch_kwargs", "nominal_conditions"]
 
 
 def pinch_kwargs(
@@ -54,6 +54,25 @@ def pinch_kwargs(
             name: float(check_number(f"w_{name}", w, lo=0.0))
             for name, w in [("approach", w_approach), ("force", w_force), ("hold", w_hold), ("saturation", w_saturation), ("excess_force", w_excess_force), ("drop", w_drop)]
         },
+    }
+
+
+def nominal_conditions(sim_params: dict[str, Any] | None = None) -> dict[str, tuple[float, float]]:
+    """Pinch-v0 keyword arguments that switch the randomisation off: object size, mass and
+    friction at the scene's nominal values (``scene.object`` of ``sim_params``, by default
+    tendon-sim's ``ObjectParams::default``), no start offset, nominal tendon stiffness. The target
+    grip force is still drawn from its range: it is the task's command, not a disturbance."""
+    import json
+
+    from .. import _core
+
+    obj = json.loads(_core.Sim(json.dumps(sim_params or {})).params_json())["scene"]["object"]
+    return {
+        "object_size_range_m": (obj["size_m"], obj["size_m"]),
+        "object_mass_range_kg": (obj["mass_kg"], obj["mass_kg"]),
+        "object_friction_range": (obj["friction"], obj["friction"]),
+        "object_offset_range_m": (0.0, 0.0),
+        "tendon_stiffness_scale_range": (1.0, 1.0),
     }
 
 
@@ -114,7 +133,7 @@ class PinchEnv(FingerBaseEnv):
     |---|---|
     | ``approach`` | −w·min(‖x − grasp point‖ / 2 cm, 1), grasp point = centre of the object's top face lifted by the pad radius |
     | ``force`` | w·(1 − min(\\|f_n − f*\\| / f*, 1)) while in contact; f_n = −f_z is the grip normal force |
-    | ``hold`` | w while the support is withdrawn and the object is held (slip < 5 mm) |
+    | ``hold`` | w·(1 − slip / 5 mm) while the support is withdrawn and the object is held (slip < 5 mm from where it was at the withdrawal) |
     | ``saturation`` | −w·(fraction of ticks with the tendon-range flag + fraction with motor-torque scaling) / 2 |
     | ``excess_force`` | −w·max(0, f_n − 2f*) / f* |
     | ``drop`` | −w once, when the episode terminates because the object fell |

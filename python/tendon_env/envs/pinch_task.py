@@ -148,7 +148,8 @@ class PinchTask:
         terms = {
             "approach": -w["approach"] * np.minimum(dist[2] / 0.02, 1.0),
             "force": np.where(in_contact, w["force"] * (1.0 - np.minimum(err, 1.0)), 0.0),
-            "hold": np.where(held, w["hold"], 0.0),
+            # Proportional to the margin left to the slip limit: holding still pays most.
+            "hold": np.where(held, w["hold"] * (1.0 - slip / SLIP_LIMIT_M), 0.0),
             "saturation": -w["saturation"] * 0.5 * (su[:, F["tendon_range_ticks"]] + su[:, F["torque_scaled_ticks"]]) / su[:, F["ticks"]],
             "excess_force": -w["excess_force"] * np.maximum(0.0, f_n - 2.0 * f_star) / f_star,
             "drop": np.where(fell, -w["drop"], 0.0),
@@ -206,7 +207,7 @@ class PinchTask:
         terms = {
             "approach": -w["approach"] * min(d_tip / 0.02, 1.0),
             "force": w["force"] * (1.0 - min(err, 1.0)) if in_contact else 0.0,
-            "hold": w["hold"] if held else 0.0,
+            "hold": w["hold"] * (1.0 - slip / SLIP_LIMIT_M) if held else 0.0,
             "saturation": -w["saturation"] * 0.5 * (float(su[F["tendon_range_ticks"]]) + float(su[F["torque_scaled_ticks"]])) / float(su[F["ticks"]]),
             "excess_force": -w["excess_force"] * max(0.0, f_n - 2.0 * f_star) / f_star,
             "drop": -w["drop"] if fell else 0.0,
