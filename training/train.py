@@ -124,6 +124,8 @@ def plot_curve(out: Path) -> None:
     ax[2].set(xlabel="env steps", ylabel="mean return")
     for i in (0, 2):
         ax[i].ticklabel_format(axis="x", style="sci", scilimits=(0, 0))
+    for i in (0, 1):
+        ax[i].axhline(0.9, color="grey", ls="--", lw=1)
     for a in ax:
         a.grid(alpha=0.3)
     fig.tight_layout()

@@ -2,8 +2,14 @@ algo: ppo
 seed: 0
 n_envs: 16
 num_threads: 0
-total_timesteps: 2000000
-env_kwargs: {}
+torch_threads: 1
+total_timesteps: 2400000
+env_kwargs:
+  w_force: 3.0
+  w_saturation: 1.0
+  object_size_range_m:
+  - 0.0085
+  - 0.014
 normalize:
   norm_obs: true
   norm_reward: true
@@ -12,7 +18,7 @@ normalize:
 hyperparams:
   n_steps: 256
   batch_size: 1024
-  n_epochs: 5
+  n_epochs: 10
   learning_rate: 0.0003
   gamma: 0.99
   gae_lambda: 0.95
@@ -22,9 +28,9 @@ hyperparams:
     net_arch:
     - 256
     - 256
-    log_std_init: -1.0
+    log_std_init: -1.5
 eval:
-  every_steps: 100000
-  episodes: 32
+  every_steps: 200000
+  episodes: 160
   seed: 100000
-checkpoint_every_steps: 200000
+checkpoint_every_steps: 400000
