@@ -109,3 +109,26 @@ def test_rl_zoo3_with_the_shipped_hyperparameters(tmp_path) -> None:
     config = (model.parent / "tendon_env-Pinch-v0" / "config.yml").read_text()
     assert "log_std_init=-1.5" in config
 
+
+
+def test_train_sac_tiny_config_and_benchmark_loads_it(tmp_path) -> None:
+    from stable_baselines3 import SAC
+
+    out = tmp_path / "sac"
+    cmd = [sys.executable, str(ROOT / "training" / "train.py"), str(ROOT / "training" / "configs" / "tiny_sac.yaml"), "--out", str(out)]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0 and "trained 600 steps" in done.stdout, done.stdout + done.stderr[-3000:]
+    assert isinstance(SAC.load(out / "best" / "model.zip", device="cpu"), SAC)
+    assert (out / "best" / "config.yaml").exists()
+    bench = tmp_path / "bench"
+    cmd = [sys.executable, str(ROOT / "training" / "benchmark.py"), "--policy", str(out / "best"), "--episodes", "1", "--n-envs", "1", "--out", str(bench)]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert (bench / "benchmark.md").read_text().count("| sac:sac |") == 2
+
+
+def test_train_rejects_an_unknown_config_key(tmp_path) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text((ROOT / "training" / "configs" / "tiny.yaml").read_text() + "learning_rat: 0.1\n")
+    done = subprocess.run([sys.executable, str(ROOT / "training" / "train.py"), str(bad), "--out", str(tmp_path / "o")], capture_output=True, text=True, timeout=600)
+    assert done.returncode != 0 and "learning_rat" in done.stderr

@@ -3,6 +3,7 @@ algo: sac
 seed: 0
 n_envs: 8
 num_threads: 0
+torch_threads: 1
 total_timesteps: 500000
 env_kwargs: {}
 normalize: {norm_obs: true, norm_reward: false, clip_obs: 10.0, gamma: 0.99}
