@@ -32,3 +32,10 @@ def test_committed_report_is_what_the_committed_code_gives(tmp_path) -> None:
     nominal, randomised = success_rates(report, "Nominal conditions"), success_rates(report, "Held-out randomised")
     assert nominal["scripted"] >= 0.95
     assert randomised["ppo:ppo_pinch"] >= randomised["scripted"]
+
+
+def test_shipped_policy_was_trained_with_the_shipped_config() -> None:
+    import yaml
+
+    shipped = yaml.safe_load((ROOT / "training" / "policies" / "ppo_pinch" / "config.yaml").read_text())
+    assert shipped == yaml.safe_load((ROOT / "training" / "configs" / "ppo_pinch.yaml").read_text())
