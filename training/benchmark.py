@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 import tendon_env
+from tendon_env.envs.pinch import pinch_kwargs
 from tendon_env.scripted import ScriptedPinch
 
 DT_S = 0.02
@@ -224,6 +225,20 @@ def animation(policies: list[Policy], seed: int, out: Path, size: int = 160) -> 
     joined[0].save(out / "pinch.gif", save_all=True, append_images=joined[1:], duration=60, loop=0)
 
 
+def span(lo_hi: tuple[float, float], scale: float, unit: str) -> str:
+    lo, hi = (round(v * scale, 6) for v in lo_hi)
+    return f"{lo:g}–{hi:g} {unit}".rstrip()
+
+
+def describe(ranges: dict[str, tuple[float, float]]) -> str:
+    """Pinch-v0's randomisation ranges in words."""
+    lo, hi = ranges["object_offset_m"]
+    off = f"±{round(1e3 * hi, 6):g} mm" if lo == -hi else span((lo, hi), 1e3, "mm")
+    return (f"object half-extent {span(ranges['object_size_m'], 1e3, 'mm')}, mass {span(ranges['object_mass_kg'], 1e3, 'g')}, "
+            f"friction {span(ranges['object_friction'], 1, '')}, start offset {off}, target grip force {span(ranges['target_force_n'], 1, 'N')}, "
+            f"tendon stiffness ×{span(ranges['tendon_stiffness_scale'], 1, '')}")
+
+
 HEADER = (
     "| policy | success (95 % CI) | time to stable grasp [s] (median) | grip-force RMS error, hold phase [N] (median) | peak tendon force [N] | ticks with tendon-range flag | ticks with torque scaling | slip [mm] (median / max) |",
     "|---|---|---|---|---|---|---|---|",
@@ -264,6 +279,7 @@ def main(argv: list[str] | None = None) -> None:
     rows = {cond: {name: metrics(eps) for name, eps in res.items()} for cond, res in results.items()}
     plots(results["randomised"], a.out)
     animation(policies, seeds[0], a.out)
+    ranges = pinch_kwargs()["ranges"]
     command = f"python training/benchmark.py {' '.join('--policy ' + s for s in a.policy)} --episodes {a.episodes} --seed {a.seed}"
     nom = sets["nominal"]
     nominal = (f"object half-extent {1e3 * nom['object_size_range_m'][0]:g} mm, mass {1e3 * nom['object_mass_range_kg'][0]:g} g, "
@@ -275,11 +291,10 @@ def main(argv: list[str] | None = None) -> None:
         "training seeds 0… and the evaluation seeds 100000…). Success: the object held (slip < 5 mm) with the grip force "
         "within ±20 % of the target over the last second of the 5 s episode.", "",
         f"## Held-out randomised episodes ({a.episodes})", "",
-        "Pinch-v0's default randomisation: object half-extent 9–14 mm, mass 10–50 g, friction 0.6–1.0, start offset "
-        "±3 mm, target grip force 2–5 N, tendon stiffness ×0.8–1.2.", "",
+        f"Pinch-v0's default randomisation: {describe(ranges)}.", "",
         *table(rows["randomised"]), "",
         f"## Nominal conditions ({a.episodes}, randomisation off)", "",
-        f"`tendon_env.nominal_conditions()`: {nominal}; the target grip force is still drawn from 2–5 N.", "",
+        f"`tendon_env.nominal_conditions()`: {nominal}; the target grip force is still drawn from {span(ranges['target_force_n'], 1, 'N')}.", "",
         *table(rows["nominal"]), "",
         "![success vs target force](success_vs_target.png) ![success vs object size](success_vs_size.png)", "",
         "![traces](traces.png)", "",
