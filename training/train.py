@@ -37,6 +37,14 @@ ALGOS = {"ppo": PPO, "sac": SAC}
 KEYS = {"algo", "seed", "n_envs", "num_threads", "total_timesteps", "env_kwargs", "normalize", "hyperparams", "eval", "checkpoint_every_steps", "torch_threads"}
 
 
+EVAL_FIELDS = ["timesteps", "wall_s", "mean_return", "success_rate"]
+
+
+def score(success: float, mean_return: float) -> float:
+    """How evaluations rank for ``best/``: success first, the mean return breaks ties."""
+    return success + 1e-3 * mean_return
+
+
 def load_config(path: Path) -> dict[str, Any]:
     cfg = yaml.safe_load(path.read_text())
     unknown = set(cfg) - KEYS
@@ -88,12 +96,12 @@ class FixedSeedEval(BaseCallback):
         with self.csv.open("a", newline="") as f:
             w = csv.writer(f)
             if new:
-                w.writerow(["timesteps", "wall_s", "mean_return", "success_rate"])
+                w.writerow(EVAL_FIELDS)
             w.writerow([self.num_timesteps, round(wall, 1), round(mean, 3), round(success, 4)])
         self.logger.record("eval/mean_return", mean)
         self.logger.record("eval/success_rate", success)
-        if success + 1e-3 * mean > self.best:  # success first, the return breaks ties
-            self.best = success + 1e-3 * mean
+        if score(success, mean) > self.best:
+            self.best = score(success, mean)
             (self.out / "best").mkdir(exist_ok=True)
             self.model.save(self.out / "best" / "model.zip")
             train_env.save(str(self.out / "best" / "vecnormalize.pkl"))
@@ -172,11 +180,11 @@ def main(argv: list[str] | None = None) -> None:
         with (a.out / "eval.csv").open() as f:
             rows = [r for r in csv.DictReader(f) if int(r["timesteps"]) <= model.num_timesteps]
         with (a.out / "eval.csv").open("w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=["timesteps", "wall_s", "mean_return", "success_rate"])
+            w = csv.DictWriter(f, fieldnames=EVAL_FIELDS)
             w.writeheader()
             w.writerows(rows)
         start -= float(rows[-1]["wall_s"]) if rows else 0.0
-        best = max((float(r["success_rate"]) + 1e-3 * float(r["mean_return"]) for r in rows), default=-np.inf)
+        best = max((score(float(r["success_rate"]), float(r["mean_return"])) for r in rows), default=-np.inf)
     else:
         best = -np.inf
     callbacks = CallbackList([
