@@ -1,5 +1,5 @@
-"""Single-env ``Pinch-v0`` throughput with random actions, and the share of step time spent in
-Python (everything outside the one Rust call per step).
+"""Single-env ``Pinch-v1`` throughput with random actions, and the share of step time spent in
+Python (everything outside the Rust calls: the one ``step`` call per step and the resets).
 
     python bench/pinch_steps.py [--steps N] [--repeats K]
 
@@ -18,40 +18,46 @@ import numpy as np
 import tendon_env  # noqa: F401  (registers the envs)
 
 
-def run(steps: int, seed: int) -> tuple[float, float]:
-    env = gym.make("tendon_env/Pinch-v0").unwrapped  # no checker wrappers: what a trainer sees
-    sim = env.sim
-    rust = 0.0
-    step = sim.step
+class _Timed:
+    """Forwards to the Rust task, adding the time spent in ``step`` and ``reset`` to ``rust``."""
 
-    def timed(*args, **kwargs):
-        nonlocal rust
+    def __init__(self, task):
+        self._task, self.rust = task, 0.0
+
+    def _timed(self, f, *args):
         t0 = time.perf_counter()
-        out = step(*args, **kwargs)
-        rust += time.perf_counter() - t0
+        out = f(*args)
+        self.rust += time.perf_counter() - t0
         return out
 
-    env._sim = _Proxy(sim, timed)
+    def step(self, *args):
+        return self._timed(self._task.step, *args)
+
+    def reset(self, *args):
+        return self._timed(self._task.reset, *args)
+
+    def __getattr__(self, name):
+        return getattr(self._task, name)
+
+
+def run(steps: int, seed: int) -> tuple[float, float]:
+    env = gym.make("tendon_env/Pinch-v1").unwrapped  # no checker wrappers: what a trainer sees
+    timed = _Timed(env._env)
+    env._env = timed
     rng = np.random.default_rng(seed)
     actions = rng.uniform(-1, 1, (steps, 6)).astype(np.float32)
     env.reset(seed=seed)
+    timed.rust = 0.0
     t0 = time.perf_counter()
+    k = 0
     for a in actions:
         _, _, term, trunc, _ = env.step(a)
-        if term or trunc or env._task.steps[0] >= 250:
+        k += 1
+        if term or trunc or k >= 250:  # the registered TimeLimit
             env.reset()
+            k = 0
     total = time.perf_counter() - t0
-    return steps / total, 1.0 - rust / total
-
-
-class _Proxy:
-    """Forwards to the Rust Sim, timing ``step``."""
-
-    def __init__(self, sim, step):
-        self._sim, self.step = sim, step
-
-    def __getattr__(self, name):
-        return getattr(self._sim, name)
+    return steps / total, 1.0 - timed.rust / total
 
 
 def main() -> None:
@@ -62,7 +68,7 @@ def main() -> None:
     results = [run(args.steps, seed) for seed in range(args.repeats)]
     sps = statistics.median(r[0] for r in results)
     share = statistics.median(r[1] for r in results)
-    print(f"Pinch-v0, 1 env, random actions, {args.repeats}×{args.steps} steps")
+    print(f"Pinch-v1, 1 env, random actions, {args.repeats}×{args.steps} steps")
     print(f"  env steps/s (median): {sps:8.0f}")
     print(f"  Python share of step time (median): {100 * share:5.1f} %")
     print(f"  per-repeat steps/s: {[round(r[0]) for r in results]}")

@@ -1,4 +1,4 @@
-"""Env steps/s of ``Pinch-v0`` vectorised in different ways, side by side in one run.
+"""Env steps/s of ``Pinch-v1`` vectorised in different ways, side by side in one run.
 
     python bench/vector_steps.py [--sizes 1 8 64 256] [--seconds 3] [--mem-envs 1024]
 
@@ -44,7 +44,7 @@ def native(n: int, threads: int, seconds: float) -> float:
 
 
 def gym_vector(n: int, kind: str, seconds: float) -> float:
-    fns = [lambda: gym.make("tendon_env/Pinch-v0") for _ in range(n)]
+    fns = [lambda: gym.make("tendon_env/Pinch-v1") for _ in range(n)]
     env = gym.vector.SyncVectorEnv(fns) if kind == "sync" else gym.vector.AsyncVectorEnv(fns)
     env.reset(seed=0)
     rate = timed(lambda: env.step(env.action_space.sample()), n, seconds)
@@ -55,7 +55,7 @@ def gym_vector(n: int, kind: str, seconds: float) -> float:
 def sb3_vector(n: int, kind: str, seconds: float) -> float:
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
-    fns = [lambda: gym.make("tendon_env/Pinch-v0") for _ in range(n)]
+    fns = [lambda: gym.make("tendon_env/Pinch-v1") for _ in range(n)]
     env = DummyVecEnv(fns) if kind == "dummy" else SubprocVecEnv(fns, start_method="fork")
     env.reset()
     rng = np.random.default_rng(0)
@@ -69,7 +69,7 @@ def sb3_vector(n: int, kind: str, seconds: float) -> float:
 
 
 def python_loop(n: int, seconds: float) -> float:
-    envs = [gym.make("tendon_env/Pinch-v0").unwrapped for _ in range(n)]
+    envs = [gym.make("tendon_env/Pinch-v1").unwrapped for _ in range(n)]
     for i, e in enumerate(envs):
         e.reset(seed=i)
     rng = np.random.default_rng(0)
@@ -99,7 +99,7 @@ def main() -> None:
     a = p.parse_args()
     cores = os.cpu_count() or 1
     cols = ["native 1 thread", f"native {cores} threads", "gym Sync", "gym Async", "SB3 Dummy", "SB3 Subproc", "Python loop"]
-    print(f"Pinch-v0 env steps/s (median of 3 windows of {a.seconds / 3:.1f} s), random actions, {cores} cores")
+    print(f"Pinch-v1 env steps/s (median of 3 windows of {a.seconds / 3:.1f} s), random actions, {cores} cores")
     print(f"{'N':>5} | " + " | ".join(f"{c:>16}" for c in cols))
     for n in a.sizes:
         row = [native(n, 1, a.seconds), native(n, 0, a.seconds), gym_vector(n, "sync", a.seconds), gym_vector(n, "async", a.seconds) if n <= 64 else float("nan"),

@@ -13,7 +13,7 @@ import tendon_env
 from tendon_env import ConfigError
 
 ENV_CASES = [
-    ("tendon_env/Pinch-v0", {}),
+    ("tendon_env/Pinch-v1", {}),
     ("tendon_env/FingerJoint-v0", {}),
     ("tendon_env/FingerJoint-v0", {"plant": "paper_free", "controller": "torque"}),
     ("tendon_env/FingerCartesian-v0", {}),
@@ -80,7 +80,7 @@ def test_same_seed_same_trajectory_for_300_steps(env_id: str, kwargs: dict) -> N
 
 
 def test_different_seeds_give_different_initial_states() -> None:
-    env = gym.make("tendon_env/Pinch-v0")
+    env = gym.make("tendon_env/Pinch-v1")
     o1, i1 = env.reset(seed=1)
     o2, i2 = env.reset(seed=2)
     assert i1["episode"] != i2["episode"]
@@ -88,7 +88,7 @@ def test_different_seeds_give_different_initial_states() -> None:
 
 
 def test_reward_is_the_sum_of_its_terms_and_arrays_are_fresh() -> None:
-    env = gym.make("tendon_env/Pinch-v0")
+    env = gym.make("tendon_env/Pinch-v1")
     obs0, _ = env.reset(seed=3)
     prev = obs0
     for _ in range(120):
@@ -109,7 +109,7 @@ def test_reward_is_the_sum_of_its_terms_and_arrays_are_fresh() -> None:
 
 
 def test_every_observation_component_varies_over_a_random_rollout() -> None:
-    env = gym.make("tendon_env/Pinch-v0")
+    env = gym.make("tendon_env/Pinch-v1")
     obs = np.array([o[0] for o in _rollout(env, 11, 600)])
     spread = obs.max(axis=0) - obs.min(axis=0)
     assert (spread > 0).all(), f"constant entries: {np.flatnonzero(spread == 0).tolist()}"
@@ -128,18 +128,18 @@ def test_every_observation_component_varies_over_a_random_rollout() -> None:
     ],
 )
 def test_bad_actions_raise_and_the_env_keeps_working(action, exc, match) -> None:
-    env = gym.make("tendon_env/Pinch-v0").unwrapped
+    env = gym.make("tendon_env/Pinch-v1").unwrapped
     env.reset(seed=0)
-    before = env.sim.readouts()
+    before = env.task.readouts()
     with pytest.raises(exc, match=match):
         env.step(action)
-    assert np.array_equal(before, env.sim.readouts()), "a rejected action changed nothing"
+    assert np.array_equal(before, env.task.readouts()), "a rejected action changed nothing"
     obs, *_ = env.step(np.zeros(6))
     assert np.isfinite(obs).all()
 
 
 def test_lists_integers_and_float64_actions_are_accepted() -> None:
-    env = gym.make("tendon_env/Pinch-v0").unwrapped
+    env = gym.make("tendon_env/Pinch-v1").unwrapped
     env.reset(seed=0)
     for a in ([0, 0, 0, 0, 0, 0], np.zeros(6, dtype=np.int64), np.zeros(6, dtype=np.float64), np.zeros(6, dtype=np.float16)):
         env.step(a)
@@ -169,7 +169,7 @@ def test_invalid_kwargs_raise_config_error_naming_them(kwargs, field) -> None:
 
 def test_gym_make_passes_unknown_kwargs_to_the_check() -> None:
     with pytest.raises(ConfigError, match="bogus"):
-        gym.make("tendon_env/Pinch-v0", bogus=1)
+        gym.make("tendon_env/Pinch-v1", bogus=1)
 
 
 def test_research_kwargs_are_checked() -> None:
@@ -184,10 +184,10 @@ def test_research_kwargs_are_checked() -> None:
 
 
 def test_reset_options_fix_the_episode_and_bad_ones_raise() -> None:
-    env = gym.make("tendon_env/Pinch-v0")
+    env = gym.make("tendon_env/Pinch-v1")
     _, info = env.reset(seed=0, options={"object_size_m": 0.011, "target_force_n": 3.5, "object_offset_m": (0.001, -0.002)})
     assert info["episode"]["object"]["size_m"] == 0.011
-    assert info["episode"]["object"]["offset_m"] == [0.001, -0.002]
+    assert list(info["episode"]["object"]["offset_m"]) == [0.001, -0.002]
     assert info["target_force_n"] == 3.5
     with pytest.raises(ConfigError, match="object_colour"):
         env.reset(options={"object_colour": "red"})
@@ -200,7 +200,7 @@ def test_reset_options_fix_the_episode_and_bad_ones_raise() -> None:
 
 
 def test_render_returns_the_rust_frame() -> None:
-    env = gym.make("tendon_env/Pinch-v0", render_mode="rgb_array", render_width=96, render_height=64)
+    env = gym.make("tendon_env/Pinch-v1", render_mode="rgb_array", render_width=96, render_height=64)
     env.reset(seed=0)
     frame = env.render()
     assert frame.shape == (64, 96, 3) and frame.dtype == np.uint8
@@ -211,7 +211,7 @@ def test_record_video_writes_a_file(tmp_path) -> None:
     from gymnasium.wrappers import RecordVideo
 
     folder = tmp_path / "videos"
-    env = RecordVideo(gym.make("tendon_env/Pinch-v0", render_mode="rgb_array", render_width=64, render_height=64), str(folder), episode_trigger=lambda e: e == 0, disable_logger=True)
+    env = RecordVideo(gym.make("tendon_env/Pinch-v1", render_mode="rgb_array", render_width=64, render_height=64), str(folder), episode_trigger=lambda e: e == 0, disable_logger=True)
     env.reset(seed=0)
     for _ in range(30):
         env.step(env.action_space.sample())
@@ -236,8 +236,8 @@ def test_envs_pickle_by_factory_and_deepcopy_is_refused_cleanly() -> None:
     # SB3 SubprocVecEnv pickles the factory, not the env.
     import pickle
 
-    factory = lambda: gym.make("tendon_env/Pinch-v0")  # noqa: E731
-    assert pickle.loads(pickle.dumps(gym.spec("tendon_env/Pinch-v0"))).id == "tendon_env/Pinch-v0"
+    factory = lambda: gym.make("tendon_env/Pinch-v1")  # noqa: E731
+    assert pickle.loads(pickle.dumps(gym.spec("tendon_env/Pinch-v1"))).id == "tendon_env/Pinch-v1"
     env = factory()
     with pytest.raises(TypeError):
-        copy.deepcopy(env.unwrapped.sim)
+        copy.deepcopy(env.unwrapped.task)

@@ -14,10 +14,10 @@ NOMINAL = {**tendon_env.nominal_conditions(), "target_force_range_n": (3.0, 3.0)
 
 
 def test_nominal_conditions_are_the_scene_defaults() -> None:
-    env = gym.make("tendon_env/Pinch-v0", **tendon_env.nominal_conditions())
+    env = gym.make("tendon_env/Pinch-v1", **tendon_env.nominal_conditions())
     _, info = env.reset(seed=3)
     obj = info["episode"]["object"]
-    assert (obj["size_m"], obj["mass_kg"], obj["friction"], obj["offset_m"]) == (0.012, 0.03, 0.8, [0.0, 0.0])
+    assert (obj["size_m"], obj["mass_kg"], obj["friction"], list(obj["offset_m"])) == (0.012, 0.03, 0.8, [0.0, 0.0])
     assert info["episode"]["tendon_stiffness_scale"] == 1.0
     assert 2.0 <= info["target_force_n"] <= 5.0  # the command is still drawn
     # A scene with another object gives other nominal values.
@@ -38,7 +38,7 @@ def run_episode(env: gym.Env, policy: ScriptedPinch, seed: int) -> dict:
 
 @pytest.mark.parametrize("kwargs", [NOMINAL, {}], ids=["nominal", "randomised"])
 def test_scripted_pinch_succeeds(kwargs) -> None:
-    env = gym.make("tendon_env/Pinch-v0", **kwargs)
+    env = gym.make("tendon_env/Pinch-v1", **kwargs)
     infos = [run_episode(env, ScriptedPinch(), seed) for seed in range(4)]
     assert all(i["is_success"] for i in infos), [(i["grip_force_n"], i["target_force_n"], i["slip_m"]) for i in infos]
     for i in infos:
@@ -63,9 +63,15 @@ def test_scripted_pinch_runs_batched_on_the_vector_env() -> None:
 
 
 def test_to_action_inverts_the_env_mapping() -> None:
-    env = gym.make("tendon_env/Pinch-v0").unwrapped
+    env = gym.make("tendon_env/Pinch-v1").unwrapped
     rng = np.random.default_rng(0)
     a = rng.uniform(-1, 1, (5, 6))
-    t = env._task.targets(a)
-    back = ScriptedPinch.to_action(t[:, :3], t[:, 6:])
+    t = np.array([env.task.targets_of(row) for row in a])
+    back = ScriptedPinch(env).to_action(t[:, :3], t[:, 6:])
     assert np.allclose(back, a, atol=1e-6)
+
+
+def test_the_scripted_grasp_reads_the_observation_by_name() -> None:
+    layout = gym.make("tendon_env/Pinch-v1").unwrapped.observation_layout
+    assert ScriptedPinch().layout == layout
+    assert set(layout) >= {"q", "qdot", "tendon_forces", "tip_position", "tip_velocity", "tip_force", "object_rel_pad", "target_force", "previous_action"}

@@ -9,6 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -88,10 +89,10 @@ def test_benchmark_rejects_a_missing_policy(tmp_path) -> None:
 
 
 def zoo(tmp_path: Path, *extra: str) -> Path:
-    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "tendon_env/Pinch-v0", "--gym-packages", "tendon_env", "-n", "256", "--seed", "0", "-f", str(tmp_path), *extra]
+    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "tendon_env/Pinch-v1", "--gym-packages", "tendon_env", "-n", "256", "--seed", "0", "-f", str(tmp_path), *extra]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=tmp_path)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-4000:]
-    (model,) = (tmp_path / "ppo").glob("tendon_env-Pinch-v0_*/tendon_env-Pinch-v0.zip")
+    (model,) = (tmp_path / "ppo").glob("tendon_env-Pinch-v1_*/tendon_env-Pinch-v1.zip")
     return model
 
 
@@ -100,13 +101,13 @@ def test_rl_zoo3_entry_starts(tmp_path) -> None:
     from stable_baselines3 import PPO
 
     model = PPO.load(zoo(tmp_path), device="cpu")
-    assert model.observation_space.shape == (43,) and model.action_space.shape == (6,)
+    assert model.observation_space.shape == gym.make("tendon_env/Pinch-v1").observation_space.shape and model.action_space.shape == (6,)
 
 
 def test_rl_zoo3_with_the_shipped_hyperparameters(tmp_path) -> None:
     model = zoo(tmp_path, "--conf-file", str(ROOT / "training" / "rl_zoo3" / "ppo.yml"), "--env-kwargs", "w_force:3.0", "w_saturation:1.0")
-    assert (model.parent / "tendon_env-Pinch-v0" / "vecnormalize.pkl").exists()
-    config = (model.parent / "tendon_env-Pinch-v0" / "config.yml").read_text()
+    assert (model.parent / "tendon_env-Pinch-v1" / "vecnormalize.pkl").exists()
+    config = (model.parent / "tendon_env-Pinch-v1" / "config.yml").read_text()
     assert "log_std_init=-1.5" in config
 
 

@@ -3,8 +3,6 @@ Gymnasium vector behaviour, SB3 contracts, bad input and faults."""
 
 from __future__ import annotations
 
-import json
-
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -41,7 +39,7 @@ def assert_same(a, b, path="") -> None:
 def test_vector_env_equals_eight_single_envs(mode: str, threads: int) -> None:
     n, horizon = 8, 40  # a short TimeLimit gives several autoresets in 130 steps
     vec = tendon_env.make_vec(num_envs=n, num_threads=threads, autoreset_mode=mode, max_episode_steps=horizon)
-    singles = SyncVectorEnv([lambda: gym.make("tendon_env/Pinch-v0", max_episode_steps=horizon) for _ in range(n)], autoreset_mode=MODES[mode])
+    singles = SyncVectorEnv([lambda: gym.make("tendon_env/Pinch-v1", max_episode_steps=horizon) for _ in range(n)], autoreset_mode=MODES[mode])
     assert vec.num_threads == threads
     assert_same(vec.reset(seed=21), singles.reset(seed=21))
     rng = np.random.default_rng(3)
@@ -56,10 +54,11 @@ def test_vector_env_equals_eight_single_envs(mode: str, threads: int) -> None:
 
 def test_gymnasium_vector_behaviour() -> None:
     n = 3
-    env = gym.make_vec("tendon_env/Pinch-v0", num_envs=n, vectorization_mode="vector_entry_point", max_episode_steps=5)
+    env = gym.make_vec("tendon_env/Pinch-v1", num_envs=n, vectorization_mode="vector_entry_point", max_episode_steps=5)
     assert isinstance(env.unwrapped, PinchVectorEnv) and env.unwrapped.max_episode_steps == 5
     assert env.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
-    assert env.single_observation_space.shape == (43,) and env.observation_space.shape == (n, 43)
+    d = max(s.stop for s in env.unwrapped.observation_layout.values())
+    assert env.single_observation_space.shape == (d,) and env.observation_space.shape == (n, d)
     assert env.single_action_space.shape == (6,) and env.action_space.shape == (n, 6)
     obs, info = env.reset(seed=0)
     assert obs.dtype == np.float32 and env.observation_space.contains(obs)
@@ -73,13 +72,13 @@ def test_gymnasium_vector_behaviour() -> None:
     obs2, rew, term, trunc, info = env.step(np.ones((n, 6), np.float32))
     assert (rew == 0).all() and not term.any() and not trunc.any()
     assert info["_tip_position"].all() and not info.get("_reward_force", np.zeros(n, bool)).any()
-    fresh = gym.make_vec("tendon_env/Pinch-v0", num_envs=n, vectorization_mode="vector_entry_point").unwrapped
+    fresh = gym.make_vec("tendon_env/Pinch-v1", num_envs=n, vectorization_mode="vector_entry_point").unwrapped
     # SAME_STEP: final observation and info of the finished envs.
     env3 = tendon_env.make_vec(num_envs=n, autoreset_mode=AutoresetMode.SAME_STEP, max_episode_steps=3)
     env3.reset(seed=1)
     for _ in range(3):
         obs, rew, term, trunc, info = env3.step(np.zeros((n, 6), np.float32))
-    assert info["_final_obs"].all() and all(o.shape == (43,) for o in info["final_obs"])
+    assert info["_final_obs"].all() and all(o.shape == env3.single_observation_space.shape for o in info["final_obs"])
     assert info["final_info"]["_reward_force"].all(), "final_info: the finished step's info, batched"
 
     assert not np.array_equal(info["final_obs"][0], obs[0]), "obs is the reset observation"
@@ -98,7 +97,7 @@ def test_bad_input_raises_and_corrupts_nothing() -> None:
     n = 4
     env = tendon_env.make_vec(num_envs=n)
     env.reset(seed=0)
-    before = env._ro.copy()
+    before = [env.readouts(i) for i in range(n)]
     with pytest.raises(ValueError, match="shape"):
         env.step(np.zeros((n - 1, 6), np.float32))
     bad = np.zeros((n, 6), np.float32)
@@ -107,7 +106,7 @@ def test_bad_input_raises_and_corrupts_nothing() -> None:
         env.step(bad)
     with pytest.raises(TypeError):
         env.step(np.zeros((n, 6), dtype=complex))
-    assert np.array_equal(before, env._ro)
+    assert_same(before, [env.readouts(i) for i in range(n)])
     ref = tendon_env.make_vec(num_envs=n)
     ref.reset(seed=0)
     assert_same(env.step(np.zeros((n, 6), np.float32)), ref.step(np.zeros((n, 6), np.float32)))
@@ -119,26 +118,19 @@ def test_bad_input_raises_and_corrupts_nothing() -> None:
         tendon_env.make_vec(num_envs=2, bogus=1)
 
 
-def test_a_diverging_env_leaves_the_others_unchanged() -> None:
-    n = 4
-    run = lambda env: [env.step(np.full((n, 6), 0.3, np.float32)) for _ in range(10)]  # noqa: E731
-    clean = tendon_env.make_vec(num_envs=n)
-    clean.reset(seed=4)
-    faulty = tendon_env.make_vec(num_envs=n)
-    faulty.reset(seed=4)
-    # Force env 2 to diverge: springs 10⁵ times too stiff for the 1 ms step.
-    cfg = {"object": {"shape": "box", "size_m": 0.012, "mass_kg": 0.03, "friction": 0.8, "offset_m": [0.0, 0.0]}, "tendon_stiffness_scale": 1e5, "pretension_n": 25.0, "routing_radii_scale": 1.0}
-    faulty._batch.reset_with(2, json.dumps(cfg))
-    a, b = run(clean), run(faulty)
-    errors = [k for k, step in enumerate(b) if "_error" in step[4] and step[4]["_error"][2]]
-    assert errors, "env 2 diverged and was reported"
-    k = errors[0]
-    assert b[k][3][2], "a diverged env ends truncated"
-    assert "diverged" in b[k][4]["error"][2]
-    for (oa, ra, ta, ua, _), (ob, rb, tb, ub, _) in zip(a, b):
-        keep = [0, 1, 3]
-        assert np.array_equal(oa[keep], ob[keep]) and np.array_equal(ra[keep], rb[keep])
-        assert np.isfinite(ob).all()
+def test_a_diverging_simulation_is_reported_truncated_and_reset() -> None:
+    # Springs 10⁵ times too stiff for the 1 ms step diverge at once; that one env among healthy
+    # ones is left undisturbed is tested in Rust (tendon-sim tests/task.rs), where one env of a
+    # batch can be given other physics.
+    n = 2
+    env = tendon_env.make_vec(num_envs=n, sim_params={"core": {"actuation": {"spring": {"stiffness_n_per_m": 1.5e9}}}})
+    env.reset(seed=4)
+    obs, _, term, trunc, info = env.step(np.full((n, 6), 0.3, np.float32))
+    assert info["_error"].all() and all("diverged" in e for e in info["error"]), info.get("error")
+    assert trunc.all() and not term.any(), "a diverged env ends truncated"
+    assert np.isfinite(obs).all(), "the observation is the last valid state, never NaN"
+    obs, rew, term, trunc, info = env.step(np.zeros((n, 6), np.float32))  # next-step autoreset
+    assert (rew == 0).all() and info["_episode"].all() and np.isfinite(obs).all()
 
 
 def test_sb3_vec_env_contract_and_learning(tmp_path) -> None:
@@ -151,7 +143,8 @@ def test_sb3_vec_env_contract_and_learning(tmp_path) -> None:
     venv = TendonVecEnv(4, max_episode_steps=20)
     venv.seed(0)
     obs = venv.reset()
-    assert obs.shape == (4, 43) and len(venv.reset_infos) == 4 and "target_force_n" in venv.reset_infos[0]
+    d = venv.observation_space.shape[0]
+    assert obs.shape == (4, d) and len(venv.reset_infos) == 4 and "target_force_n" in venv.reset_infos[0]
     for t in range(20):
         venv.step_async(np.zeros((4, 6), np.float32))
         obs, rew, done, infos = venv.step_wait()
@@ -159,7 +152,7 @@ def test_sb3_vec_env_contract_and_learning(tmp_path) -> None:
     for i in range(4):
         assert infos[i]["TimeLimit.truncated"] is True
         term = infos[i]["terminal_observation"]
-        assert term.shape == (43,) and not np.array_equal(term, obs[i])
+        assert term.shape == (d,) and not np.array_equal(term, obs[i])
     assert venv.get_attr("render_mode") == [None] * 4 and venv.env_is_wrapped(gym.Wrapper) == [False] * 4
     venv.set_options({"target_force_n": 3.0})
     venv.reset()

@@ -1,4 +1,4 @@
-"""Evaluate pinch policies on one held-out set of seeded, randomised Pinch-v0 episodes and write
+"""Evaluate pinch policies on one held-out set of seeded, randomised Pinch-v1 episodes and write
 a report with plots and an animation.
 
     python training/benchmark.py --policy scripted --policy runs/ppo/best --episodes 200 --out results
@@ -6,7 +6,7 @@ a report with plots and an animation.
 A policy is ``scripted`` (tendon_env.scripted.ScriptedPinch) or a training output directory
 holding ``model.zip``, ``vecnormalize.pkl`` and ``config.yaml`` (training/train.py). Episode
 seeds start at ``--seed`` (default 900000), disjoint from training (``seed`` + env index) and
-evaluation (100000 + i) seeds. Each policy runs the set twice: with Pinch-v0's default
+evaluation (100000 + i) seeds. Each policy runs the set twice: with Pinch-v1's default
 randomisation and under nominal conditions (``tendon_env.nominal_conditions()``: randomisation off).
 Writes ``OUT/benchmark.md``, ``OUT/success_vs_target.png``, ``OUT/success_vs_size.png``,
 ``OUT/traces.png`` and ``OUT/pinch.gif``; the same arguments give the same report.
@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 import tendon_env
-from tendon_env.envs.pinch import pinch_kwargs
+from tendon_env.envs.pinch import default_config
 from tendon_env.scripted import ScriptedPinch
 
 DT_S = 0.02
@@ -47,7 +47,7 @@ class Episode:
 
 
 class Policy:
-    """A named policy acting on raw Pinch-v0 observations of N envs."""
+    """A named policy acting on raw Pinch-v1 observations of N envs."""
 
     def __init__(self, spec: str) -> None:
         self.spec = spec
@@ -77,18 +77,18 @@ class Policy:
 
 
 def run_policy(policy: Policy, seeds: list[int], n_envs: int, progress: Any, env_kwargs: dict[str, Any] | None = None) -> list[Episode]:
-    """Runs every seed once on a native vector env of Pinch-v0 (default arguments unless
+    """Runs every seed once on a native vector env of Pinch-v1 (default arguments unless
     ``env_kwargs``); returns per-episode traces."""
     env = tendon_env.make_vec(num_envs=n_envs, autoreset_mode="same_step", **(env_kwargs or {}))
     todo = list(seeds)
     episodes: list[Episode] = []
     current: list[Episode | None] = [None] * n_envs
-    obs = np.zeros((n_envs, 43), np.float32)
+    obs = np.zeros((n_envs, *env.single_observation_space.shape), np.float32)
+    tip_z = env.observation_layout["tip_position"].start + 2
 
     def start(i: int) -> None:
         seed = todo.pop(0)
-        o = env._reset_env(i, seed, {})  # seeds env i's generator: the episode of `seed`
-        obs[i] = env._observe()[i]
+        obs[i], o = env.reset_env(i, seed)  # the episode of `seed`
         current[i] = Episode(seed, float(o["target_force_n"]), float(o["episode"]["object"]["size_m"]))
 
     active = np.zeros(n_envs, bool)
@@ -107,7 +107,7 @@ def run_policy(policy: Policy, seeds: list[int], n_envs: int, progress: Any, env
             ep = current[i]
             src = info["final_info"] if done[i] else info
             ep.force.append(float(src["grip_force_n"][i]))
-            ep.tip_z.append(float((info["final_obs"][i] if done[i] else obs[i])[18]))
+            ep.tip_z.append(float((info["final_obs"][i] if done[i] else obs[i])[tip_z]))
             ep.ok.append(bool(src["in_contact"][i]) and abs(src["grip_force_n"][i] - ep.target_force_n) <= 0.2 * ep.target_force_n)
             ep.peak_tendon_force_n = max(ep.peak_tendon_force_n, float(src["peak_tendon_force_n"][i]))
             ep.range_ticks += int(src["tendon_range_ticks"][i])
@@ -231,7 +231,7 @@ def span(lo_hi: tuple[float, float], scale: float, unit: str) -> str:
 
 
 def describe(ranges: dict[str, tuple[float, float]]) -> str:
-    """Pinch-v0's randomisation ranges in words."""
+    """Pinch-v1's randomisation ranges in words."""
     lo, hi = ranges["object_offset_m"]
     off = f"±{round(1e3 * hi, 6):g} mm" if lo == -hi else span((lo, hi), 1e3, "mm")
     return (f"object half-extent {span(ranges['object_size_m'], 1e3, 'mm')}, mass {span(ranges['object_mass_kg'], 1e3, 'g')}, "
@@ -279,19 +279,21 @@ def main(argv: list[str] | None = None) -> None:
     rows = {cond: {name: metrics(eps) for name, eps in res.items()} for cond, res in results.items()}
     plots(results["randomised"], a.out)
     animation(policies, seeds[0], a.out)
-    ranges = pinch_kwargs()["ranges"]
+    cfg = default_config()
+    ranges = {"object_size_m": cfg["object_size_range_m"], "object_mass_kg": cfg["object_mass_range_kg"], "object_friction": cfg["object_friction_range"],
+              "object_offset_m": cfg["object_offset_range_m"], "target_force_n": cfg["target_force_range_n"], "tendon_stiffness_scale": cfg["tendon_stiffness_scale_range"]}
     command = f"python training/benchmark.py {' '.join('--policy ' + s for s in a.policy)} --episodes {a.episodes} --seed {a.seed}"
     nom = sets["nominal"]
     nominal = (f"object half-extent {1e3 * nom['object_size_range_m'][0]:g} mm, mass {1e3 * nom['object_mass_range_kg'][0]:g} g, "
                f"friction {nom['object_friction_range'][0]:g}, start offset {1e3 * nom['object_offset_range_m'][0]:g} mm, "
                f"tendon stiffness ×{nom['tendon_stiffness_scale_range'][0]:g}")
     lines = [
-        "# Pinch-v0 benchmark", "",
+        "# Pinch-v1 benchmark", "",
         f"Generated by `{command}`. Every policy runs the same episodes (seeds {seeds[0]}–{seeds[-1]}, disjoint from the "
         "training seeds 0… and the evaluation seeds 100000…). Success: the object held (slip < 5 mm) with the grip force "
         "within ±20 % of the target over the last second of the 5 s episode.", "",
         f"## Held-out randomised episodes ({a.episodes})", "",
-        f"Pinch-v0's default randomisation: {describe(ranges)}.", "",
+        f"Pinch-v1's default randomisation: {describe(ranges)}.", "",
         *table(rows["randomised"]), "",
         f"## Nominal conditions ({a.episodes}, randomisation off)", "",
         f"`tendon_env.nominal_conditions()`: {nominal}; the target grip force is still drawn from {span(ranges['target_force_n'], 1, 'N')}.", "",

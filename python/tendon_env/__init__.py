@@ -1,6 +1,6 @@
 """tendon_env: reinforcement-learning environments of the tendon-driven DLR David index finger.
 
-Importing the package registers ``tendon_env/Pinch-v0``, ``tendon_env/FingerJoint-v0`` and
+Importing the package registers ``tendon_env/Pinch-v1``, ``tendon_env/FingerJoint-v0`` and
 ``tendon_env/FingerCartesian-v0`` with Gymnasium.
 """
 
@@ -32,7 +32,7 @@ __all__ = [
 
 def _register() -> None:
     for name, entry, vector, steps in [
-        ("tendon_env/Pinch-v0", "tendon_env.envs:PinchEnv", "tendon_env.vector:PinchVectorEnv", 250),
+        ("tendon_env/Pinch-v1", "tendon_env.envs:PinchEnv", "tendon_env.vector:PinchVectorEnv", 250),
         ("tendon_env/FingerJoint-v0", "tendon_env.envs:FingerJointEnv", None, 500),
         ("tendon_env/FingerCartesian-v0", "tendon_env.envs:FingerCartesianEnv", None, 500),
     ]:

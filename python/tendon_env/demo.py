@@ -1,4 +1,4 @@
-"""A short random-policy rollout of ``Pinch-v0`` with a saved video.
+"""A short random-policy rollout of ``Pinch-v1`` with a saved video.
 
     python -m tendon_env.demo OUT_DIR [--steps N] [--seed S]
 
@@ -23,7 +23,7 @@ def rollout(out_dir: Path, steps: int = 150, seed: int = 0) -> dict[str, float]:
 
     RecordVideo creates ``out_dir`` (and warns when it already holds videos, which it overwrites).
     """
-    env = RecordVideo(gym.make("tendon_env/Pinch-v0", render_mode="rgb_array"), str(out_dir), name_prefix="pinch", episode_trigger=lambda e: e == 0, disable_logger=True)
+    env = RecordVideo(gym.make("tendon_env/Pinch-v1", render_mode="rgb_array"), str(out_dir), name_prefix="pinch", episode_trigger=lambda e: e == 0, disable_logger=True)
     env.reset(seed=seed)
     env.action_space.seed(seed)
     totals: dict[str, float] = {}
@@ -46,7 +46,7 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--seed", type=int, default=0)
     a = p.parse_args(argv)
     totals = rollout(a.out_dir, a.steps, a.seed)
-    print("random policy on Pinch-v0:", ", ".join(f"{k} {v:.2f}" for k, v in totals.items()))
+    print("random policy on Pinch-v1:", ", ".join(f"{k} {v:.2f}" for k, v in totals.items()))
     print("video:", *sorted(str(v) for v in a.out_dir.glob("*.mp4")))
 
 

@@ -17,35 +17,43 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
-from .vector import _STEP_KEYS, PinchVectorEnv, make_vec
+from .vector import ENV_ID, PinchVectorEnv, make_vec
+
+_RESET_KEYS = ("q", "tip_position", "tip_force", "target_force_n")
 
 
 class TendonVecEnv(VecEnv):
-    """N ``Pinch-v0`` envs for SB3, stepped by one Rust call (see the module docstring).
+    """N ``Pinch-v1`` envs for SB3, stepped by one Rust call (see the module docstring).
 
     Args:
         num_envs: number of envs.
-        env_id: only ``"tendon_env/Pinch-v0"`` has a native batch.
+        env_id: only ``"tendon_env/Pinch-v1"`` has a native batch.
         **kwargs: ``num_threads``, ``max_episode_steps`` and every ``PinchEnv`` keyword argument.
     """
 
-    def __init__(self, num_envs: int = 1, env_id: str = "tendon_env/Pinch-v0", **kwargs: Any) -> None:
+    def __init__(self, num_envs: int = 1, env_id: str = ENV_ID, **kwargs: Any) -> None:
         kwargs.pop("autoreset_mode", None)
         self.venv: PinchVectorEnv = make_vec(env_id, num_envs, autoreset_mode="same_step", **kwargs)
         super().__init__(num_envs, self.venv.single_observation_space, self.venv.single_action_space)
         self._actions: np.ndarray | None = None
+        self._step_keys = [name for name, _ in self.venv._venv.info_fields()]
+
+    @property
+    def observation_layout(self) -> dict[str, slice]:
+        """Name → slice of each observation field."""
+        return self.venv.observation_layout
 
     # --- the VecEnv protocol ------------------------------------------------------------------
     def reset(self) -> np.ndarray:
+        obs = np.zeros((self.num_envs, *self.observation_space.shape), np.float32)
         infos = []
         for i in range(self.num_envs):
-            info = self.venv._reset_env(i, self._seeds[i], dict(self._options[i]))
+            obs[i], info = self.venv.reset_env(i, self._seeds[i], dict(self._options[i]))
             infos.append(info)
-        self.venv._autoreset[:] = False
         self.reset_infos = infos
         self._reset_seeds()
         self._reset_options()
-        return self.venv._observe()
+        return obs
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = np.asarray(actions)
@@ -60,12 +68,12 @@ class TendonVecEnv(VecEnv):
         for i in range(self.num_envs):
             if dones[i]:
                 final = vinfos["final_info"]  # batched like every info: key → array over envs
-                info = {k: final[k][i].item() for k in _STEP_KEYS}
+                info = {k: final[k][i].item() for k in self._step_keys}
                 info["terminal_observation"] = vinfos["final_obs"][i]
                 info["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
-                self.reset_infos[i] = {k: vinfos[k][i] for k in ("q", "tip_position", "tip_force", "target_force_n")}
+                self.reset_infos[i] = {k: vinfos[k][i] for k in _RESET_KEYS}
             else:
-                info = {k: vinfos[k][i].item() for k in _STEP_KEYS}
+                info = {k: vinfos[k][i].item() for k in self._step_keys}
             if "_error" in vinfos and vinfos["_error"][i]:
                 info["error"] = vinfos["error"][i]
             infos.append(info)
@@ -75,18 +83,20 @@ class TendonVecEnv(VecEnv):
         self.venv.close()
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
-        """Attributes are shared by all envs of the batch (they have one configuration)."""
-        target = self.venv if hasattr(self.venv, attr_name) else self.venv._proto
-        return [getattr(target, attr_name) for _ in self._get_indices(indices)]
+        """Attributes of the batch (its envs share one configuration); ``config`` keys too."""
+        if hasattr(self.venv, attr_name):
+            value = getattr(self.venv, attr_name)
+        elif attr_name in self.venv.config:
+            value = self.venv.config[attr_name]
+        else:
+            raise AttributeError(f"the Pinch vector env has no attribute {attr_name!r}")
+        return [value for _ in self._get_indices(indices)]
 
     def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
         """Sets a batch-wide attribute (all envs share one configuration): only ``indices=None``."""
         if indices is not None and list(self._get_indices(indices)) != list(range(self.num_envs)):
             raise ValueError("the envs of a batch share one configuration: set_attr applies to all envs (indices=None)")
-        if hasattr(self.venv._task, attr_name):
-            setattr(self.venv._task, attr_name, value)
-        else:
-            setattr(self.venv, attr_name, value)
+        setattr(self.venv, attr_name, value)
 
     def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any) -> list[Any]:
         """Calls a batch-level method once and returns its result for every requested env."""
@@ -97,5 +107,4 @@ class TendonVecEnv(VecEnv):
         return [False for _ in self._get_indices(indices)]
 
     def get_images(self) -> Sequence[np.ndarray | None]:
-        p = self.venv._proto
-        return [self.venv._batch.render(i, p.render_width, p.render_height) for i in range(self.num_envs)]
+        return [self.venv.render_env(i) for i in range(self.num_envs)]

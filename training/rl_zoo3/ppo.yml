@@ -1,9 +1,9 @@
-# rl-baselines3-zoo hyperparameters of Pinch-v0, the same as training/configs/ppo_pinch.yaml:
-#   python -m rl_zoo3.train --algo ppo --env tendon_env/Pinch-v0 --gym-packages tendon_env \
+# rl-baselines3-zoo hyperparameters of Pinch-v1, the same as training/configs/ppo_pinch.yaml:
+#   python -m rl_zoo3.train --algo ppo --env tendon_env/Pinch-v1 --gym-packages tendon_env \
 #       --conf-file training/rl_zoo3/ppo.yml --env-kwargs w_force:3.0 w_saturation:1.0
 # (rl-zoo3 takes env keyword arguments on the command line only.) Without --conf-file the zoo
 # falls back to its "default" PPO hyperparameters, which also run.
-tendon_env/Pinch-v0:
+tendon_env/Pinch-v1:
   n_envs: 16
   n_timesteps: !!float 3.2e6
   policy: 'MlpPolicy'

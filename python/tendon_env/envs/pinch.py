@@ -1,72 +1,39 @@
-"""``tendon_env/Pinch-v0``: pinch an object between the fingertip and the thumb pad and hold it
-with a target grip force after its support is withdrawn."""
+"""``tendon_env/Pinch-v1``: pinch an object between the fingertip and the thumb pad and hold it
+with a target grip force after its support is withdrawn.
+
+The task — its configuration, episode draws, observation, reward, success and termination —
+lives in Rust (``tendon_sim::task::pinch``); this module adapts it to Gymnasium: spaces from its
+observation layout, the docstring tables from its layout and configuration.
+"""
 
 from __future__ import annotations
 
+import json
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from .._validation import as_action, check_choice, check_number, check_range, reject_unknown
-from .base import FingerBaseEnv
-from .pinch_task import FORCE_HIGH_N, FORCE_LOW_N, OPTIONS, WORKSPACE_CENTER_M, WORKSPACE_HALF_M, PinchTask
+from .. import _core
+from .._convert import plain
+from .._validation import check_choice, check_number
+from ..errors import ConfigError
 
-__all__ = ["PinchEnv", "WORKSPACE_CENTER_M", "WORKSPACE_HALF_M", "FORCE_LOW_N", "FORCE_HIGH_N", "pinch_kwargs", "nominal_conditions"]
+__all__ = ["PinchEnv", "nominal_conditions", "default_config", "observation_table"]
 
 
-def pinch_kwargs(
-    *,
-    controller: str = "generic",
-    object_shape: str = "box",
-    object_size_range_m: tuple[float, float] = (0.009, 0.014),
-    object_mass_range_kg: tuple[float, float] = (0.01, 0.05),
-    object_friction_range: tuple[float, float] = (0.6, 1.0),
-    object_offset_range_m: tuple[float, float] = (-0.003, 0.003),
-    target_force_range_n: tuple[float, float] = (2.0, 5.0),
-    tendon_stiffness_scale_range: tuple[float, float] = (0.8, 1.2),
-    support_withdraw_time_s: float = 1.0,
-    w_approach: float = 0.5,
-    w_force: float = 1.0,
-    w_hold: float = 1.0,
-    w_saturation: float = 0.5,
-    w_excess_force: float = 0.5,
-    w_drop: float = 10.0,
-    **unknown: Any,
-) -> dict[str, Any]:
-    """Validates the task keyword arguments of Pinch-v0 (shared by the single and vector envs)."""
-    reject_unknown("keyword argument", unknown)
-    from .. import _core
-
-    return {
-        "controller": check_choice("controller", controller, _core.CARTESIAN_LAWS),
-        "object_shape": check_choice("object_shape", object_shape, ("box", "cylinder", "sphere")),
-        "ranges": {
-            "object_size_m": check_range("object_size_range_m", object_size_range_m, lo=0.003, hi=0.02),
-            "object_mass_kg": check_range("object_mass_range_kg", object_mass_range_kg, lo=1e-4, hi=1.0),
-            "object_friction": check_range("object_friction_range", object_friction_range, lo=0.01, hi=3.0),
-            "object_offset_m": check_range("object_offset_range_m", object_offset_range_m, lo=-0.01, hi=0.01),
-            "target_force_n": check_range("target_force_range_n", target_force_range_n, lo=0.1, hi=8.0),
-            "tendon_stiffness_scale": check_range("tendon_stiffness_scale_range", tendon_stiffness_scale_range, lo=0.1, hi=10.0),
-        },
-        "support_withdraw_time_s": float(check_number("support_withdraw_time_s", support_withdraw_time_s, lo=0.0, hi=1e4)),
-        "weights": {
-            name: float(check_number(f"w_{name}", w, lo=0.0))
-            for name, w in [("approach", w_approach), ("force", w_force), ("hold", w_hold), ("saturation", w_saturation), ("excess_force", w_excess_force), ("drop", w_drop)]
-        },
-    }
+def default_config() -> dict[str, Any]:
+    """Every Pinch keyword argument with its default (from the Rust ``PinchConfig``)."""
+    return _core.Pinch().config()
 
 
 def nominal_conditions(sim_params: dict[str, Any] | None = None) -> dict[str, tuple[float, float]]:
-    """Pinch-v0 keyword arguments that switch the randomisation off: object size, mass and
+    """Pinch keyword arguments that switch the randomisation off: object size, mass and
     friction at the scene's nominal values (``scene.object`` of ``sim_params``, by default
     tendon-sim's ``ObjectParams::default``), no start offset, nominal tendon stiffness. The target
     grip force is still drawn from its range: it is the task's command, not a disturbance."""
-    import json
-
-    from .. import _core
-
-    obj = json.loads(_core.Sim(json.dumps(sim_params or {})).params_json())["scene"]["object"]
+    obj = json.loads(_core.Sim(json.dumps(plain(sim_params or {}))).params_json())["scene"]["object"]
     return {
         "object_size_range_m": (obj["size_m"], obj["size_m"]),
         "object_mass_range_kg": (obj["mass_kg"], obj["mass_kg"]),
@@ -76,21 +43,32 @@ def nominal_conditions(sim_params: dict[str, Any] | None = None) -> dict[str, tu
     }
 
 
-def observation_box(env: FingerBaseEnv) -> spaces.Box:
-    """The documented observation bounds of Pinch-v0."""
-    m = env._tendons
-    return env._obs_box(
-        [
-            ("q", 4, -np.pi, np.pi), ("qdot", 4, -100.0, 100.0), ("tendon_forces", m, 0.0, 1000.0),
-            ("tip_position", 3, -0.25, 0.25), ("tip_velocity", 3, -10.0, 10.0), ("tip_force", 3, -200.0, 200.0),
-            ("object_rel_pad", 3, -0.5, 0.5), ("object_velocity", 3, -10.0, 10.0), ("object_orientation", 4, -1.0, 1.0),
-            ("target_force", 1, 0.0, 10.0), ("support", 1, 0.0, 1.0), ("previous_action", 6, -1.0, 1.0),
-        ]
-    )
+def _bound(v: float) -> str:
+    return "±π" if v == np.pi else f"{v:g}"
 
 
-class PinchEnv(FingerBaseEnv):
-    """Pinch-grasp with the tendon-driven DLR David index finger on rapier.
+def observation_table(fields: list[dict[str, Any]]) -> str:
+    """The observation table of the docstring, from the Rust layout."""
+    rows = ["| index | name | quantity | bounds | unit |", "|---|---|---|---|---|"]
+    for f in fields:
+        idx = f"{f['start']}" if f["stop"] - f["start"] == 1 else f"{f['start']}–{f['stop'] - 1}"
+        lo, hi = f["low"], f["high"]
+        bounds = f"±{_bound(hi)}" if lo == -hi else f"{_bound(lo)}…{_bound(hi)}"
+        rows.append(f"| {idx} | ``{f['name']}`` | {f['doc']} | {bounds} | {f['unit']} |")
+    return "\n".join(rows)
+
+
+def _box(lo: list[float], hi: list[float]) -> str:
+    return " × ".join(f"[{a:g}, {b:g}]" for a, b in zip(lo, hi))
+
+
+def _doc() -> str:
+    spec = _core.Pinch()
+    cfg, fields = spec.config(), spec.observation_fields()
+    c, h = np.array(cfg["workspace_center_m"]), np.array(cfg["workspace_half_m"])
+    n = fields[-1]["stop"]
+    terms = ", ".join(f"``{k}``" for k, _ in spec.info_fields())
+    return f"""Pinch-grasp with the tendon-driven DLR David index finger on rapier.
 
     The agent sets a Cartesian endpoint target x_d and force f_d at 50 Hz; in Rust, the
     decoupled ``generic`` law (9)+(31) with tension management turns them into desired tendon
@@ -103,25 +81,15 @@ class PinchEnv(FingerBaseEnv):
 
     | index | meaning | mapping (palm frame) | unit |
     |---|---|---|---|
-    | 0–2 | endpoint target x_d | ``WORKSPACE_CENTER_M + a·WORKSPACE_HALF_M`` = [0.032, 0.062] × [−0.015, 0.015] × [−0.095, −0.065] | m |
-    | 3–5 | endpoint force f_d (exerted by the fingertip) | affine from [-1, 1] to [``FORCE_LOW_N``, ``FORCE_HIGH_N``] = [−2, 2] × [−2, 2] × [−8, 2] | N |
+    | 0–2 | endpoint target x_d | ``workspace_center_m + a·workspace_half_m`` = {_box(list(c - h), list(c + h))} | m |
+    | 3–5 | endpoint force f_d (exerted by the fingertip) | affine from [-1, 1] to [``force_low_n``, ``force_high_n``] = {_box(cfg["force_low_n"], cfg["force_high_n"])} | N |
 
-    ## Observation space — ``Box(low, high, (43,), float32)``, SI units
+    ## Observation space — ``Box(low, high, ({n},), float32)``, SI units
 
-    | index | quantity | bounds | unit |
-    |---|---|---|---|
-    | 0–3 | joint angles q (MCP ab/ad, MCP, PIP, DIP) | ±π | rad |
-    | 4–7 | joint velocities q̇ | ±100 | rad/s |
-    | 8–15 | tendon forces f_t | 0…1000 | N |
-    | 16–18 | fingertip position x (palm frame) | ±0.25 | m |
-    | 19–21 | fingertip velocity ẋ | ±10 | m/s |
-    | 22–24 | measured fingertip contact force (normal + friction, exerted) | ±200 | N |
-    | 25–27 | object position relative to the thumb pad's top centre | ±0.5 | m |
-    | 28–30 | object linear velocity | ±10 | m/s |
-    | 31–34 | object orientation (unit quaternion w, x, y, z) | ±1 | 1 |
-    | 35 | the episode's target grip force | 0…10 | N |
-    | 36 | support in place (1) or withdrawn (0) | 0…1 | 1 |
-    | 37–42 | previous action | ±1 | 1 |
+    ``env.observation_layout`` maps each name to its slice (the layout is 35 + m entries for m
+    tendons). Generated from the Rust layout:
+
+{observation_table(fields)}
 
     The bounds are generous physical limits (the sim reports divergence well inside them);
     observations are clipped into them. Scales differ by orders of magnitude: normalise
@@ -131,77 +99,104 @@ class PinchEnv(FingerBaseEnv):
 
     | term | value per step |
     |---|---|
-    | ``approach`` | −w·min(‖x − grasp point‖ / 2 cm, 1), grasp point = centre of the object's top face lifted by the pad radius |
+    | ``approach`` | −w·min(‖x − grasp point‖ / ``approach_scale_m``, 1), grasp point = centre of the object's top face lifted by the pad radius |
     | ``force`` | w·(1 − min(\\|f_n − f*\\| / f*, 1)) while in contact; f_n = −f_z is the grip normal force |
-    | ``hold`` | w·(1 − slip / 5 mm) while the support is withdrawn and the object is held (slip < 5 mm from where it was at the withdrawal) |
+    | ``hold`` | w·(1 − slip / ``slip_limit_m``) while the support is withdrawn and the object is held (slip below the limit) |
     | ``saturation`` | −w·(fraction of ticks with the tendon-range flag + fraction with motor-torque scaling) / 2 |
     | ``excess_force`` | −w·max(0, f_n − 2f*) / f* |
     | ``drop`` | −w once, when the episode terminates because the object fell |
 
+    The step info holds {terms}.
+
     ## Episode
 
-    - Reset randomises (documented ranges, kwargs ``*_range``): object size 9–14 mm (half-extent),
-      mass 10–50 g, friction 0.6–1.0, start offset ±3 mm in x and y, target grip force 2–5 N,
-      tendon stiffness ×0.8–1.2. ``reset(options={...})`` fixes any of ``object_size_m``,
+    - Reset draws the episode from the env's seed stream (ChaCha8, in Rust): object size, mass,
+      friction, start offset (x and y), target grip force and tendon stiffness from their
+      ``*_range`` keyword arguments (defaults: size {_box([cfg["object_size_range_m"][0]], [cfg["object_size_range_m"][1]])} m,
+      mass {_box([cfg["object_mass_range_kg"][0]], [cfg["object_mass_range_kg"][1]])} kg, friction {_box([cfg["object_friction_range"][0]], [cfg["object_friction_range"][1]])},
+      offset {_box([cfg["object_offset_range_m"][0]], [cfg["object_offset_range_m"][1]])} m, target {_box([cfg["target_force_range_n"][0]], [cfg["target_force_range_n"][1]])} N, stiffness
+      ×{_box([cfg["tendon_stiffness_scale_range"][0]], [cfg["tendon_stiffness_scale_range"][1]])}). ``reset(options={{...}})`` fixes any of ``object_size_m``,
       ``object_mass_kg``, ``object_friction``, ``object_offset_m`` (x, y), ``target_force_n``,
-      ``tendon_stiffness_scale``.
-    - Success (``info["is_success"]``): the support is withdrawn and over the last 1 s the object
-      was held (slip < 5 mm from where it was when the support withdrew) with the grip normal
-      force within ±20 % of the target.
-    - Terminates when the object falls (more than 1 cm below the pad top or 3 cm from its start);
-      truncated at 250 steps (5 s) by the registered TimeLimit.
+      ``tendon_stiffness_scale``. The reset info holds the rest state (``q``, ``tip_position``,
+      ``tip_force``), ``target_force_n`` and the drawn ``episode``.
+    - Success (``info["is_success"]``): the support is withdrawn and over the last
+      ``success_window_s`` the object was held (slip below ``slip_limit_m`` from where it was
+      when the support withdrew) with the grip normal force within ±``force_tolerance`` of the
+      target.
+    - Terminates when the object falls (``fall_below_pad_m`` below the pad top or
+      ``fall_distance_m`` from its start); truncated at 250 steps (5 s) by the registered TimeLimit.
     - A diverging simulation raises ``tendon_env.SimulationError``; reset to continue.
 
     ## Arguments
-    All keyword-only, typed, with defaults; an unknown or invalid one raises ``ConfigError``.
-    ``controller`` (a Cartesian law name, default ``"generic"``), ``object_shape``
-    (``"box"``/``"cylinder"``/``"sphere"``), the randomisation ranges, ``support_withdraw_time_s``,
-    the reward weights ``w_*``, ``sim_params`` (a dict of tendon-sim parameters), ``render_mode``
-    (``"rgb_array"``), ``render_width``/``render_height``.
+    All keyword-only, typed, with defaults (``tendon_env.envs.pinch.default_config()`` lists
+    them); an unknown or invalid one raises ``ConfigError`` naming it: ``controller`` (a
+    Cartesian law name), ``object_shape`` (``"box"``/``"cylinder"``/``"sphere"``), the ranges, the
+    rules (``support_withdraw_time_s``, ``success_window_s``, ``slip_limit_m``,
+    ``force_tolerance``, ...), the action boxes, the reward weights ``w_*``, ``sim_params`` (a
+    dict of tendon-sim parameters), ``render_mode`` (``"rgb_array"``),
+    ``render_width``/``render_height``.
 
     ## Version history
-    - v0: initial release.
+    - v1: the task runs in Rust (one call per step); episodes are drawn by the Rust seed stream
+      (other episodes per seed than v0, same distributions); faster contact settings of the
+      physics (see ``tendon_sim::params::TimingParams``).
+    - v0: initial release (task rules in numpy).
     """
 
-    def __init__(
-        self,
-        *,
-        sim_params: dict[str, Any] | None = None,
-        render_mode: str | None = None,
-        render_width: int = 256,
-        render_height: int = 256,
-        **task_kwargs: Any,
-    ) -> None:
-        cfg = pinch_kwargs(**task_kwargs)
-        self.config = cfg
-        super().__init__(law_kind="cartesian", law=cfg["controller"], plant="rapier", sim_params=sim_params, render_mode=render_mode, render_width=render_width, render_height=render_height)
-        self._task = PinchTask(
-            1, layout=self._layout, step_fields=self._step_fields, nominal=self._nominal, object_shape=cfg["object_shape"], ranges=cfg["ranges"],
-            weights=cfg["weights"], withdraw_step=int(round(cfg["support_withdraw_time_s"] / self.dt)), hold_window=int(round(1.0 / self.dt)),
-        )
+
+class PinchEnv(gym.Env):
+    __doc__ = _doc()
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+
+    def __init__(self, *, sim_params: dict[str, Any] | None = None, render_mode: str | None = None, render_width: int = 256, render_height: int = 256, **task_kwargs: Any) -> None:
+        super().__init__()
+        if render_mode is not None:
+            check_choice("render_mode", render_mode, self.metadata["render_modes"])
+        self.render_width = int(check_number("render_width", render_width, lo=1, hi=4096, integer=True))
+        self.render_height = int(check_number("render_height", render_height, lo=1, hi=4096, integer=True))
+        if sim_params is not None and not isinstance(sim_params, dict):
+            raise ConfigError("sim_params must be a dict of tendon-sim parameters", field="sim_params", value=repr(sim_params))
+        self.render_mode = render_mode
+        self._env = _core.Pinch(plain(task_kwargs), plain(sim_params))
+        #: The full task configuration (every keyword argument, defaults filled in).
+        self.config: dict[str, Any] = self._env.config()
+        fields = self._env.observation_fields()
+        #: Name → slice of each observation field (from the Rust layout).
+        self.observation_layout: dict[str, slice] = {f["name"]: slice(f["start"], f["stop"]) for f in fields}
+        lo = np.concatenate([np.full(f["stop"] - f["start"], f["low"]) for f in fields]).astype(np.float32)
+        hi = np.concatenate([np.full(f["stop"] - f["start"], f["high"]) for f in fields]).astype(np.float32)
+        self.observation_space = spaces.Box(lo, hi, dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
-        self.observation_space = observation_box(self)
-        self._episode: dict[str, Any] = {}
-        self._rows = slice(None)
+        self.metadata = {**type(self).metadata, "render_fps": round(1.0 / self._env.dt_s)}
+
+    @property
+    def dt(self) -> float:
+        """Policy period [s]."""
+        return self._env.dt_s
+
+    @property
+    def task(self) -> Any:
+        """The Rust task (``tendon_env._core.Pinch``): readouts, action maps, episode."""
+        return self._env
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        options = dict(options or {})
-        reject_unknown("reset option", options, OPTIONS)
-        self._episode, target_force = self._task.draw(self.np_random, options)
-        self._reset_sim(self._episode)
-        self._task.begin(0, self._episode, target_force, self._ro)
-        info = self._state_info()
-        info.update(target_force_n=target_force, episode=self._episode)
-        return self._obs(), info
+        if seed is None and not self._env.is_seeded:
+            seed = int(self.np_random.integers(2**63))
+        return self._env.reset(seed, plain(options))
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        a = as_action(action, (6,))[None, :]
-        if self._task.withdraw_now()[0]:
-            self._sim.set_support(False)
-        summary, _ = self._step_sim(self._task.targets(a)[0])
-        reward, fell, info = self._task.after_step_one(a[0], self._ro, summary)
-        return self._obs(), reward, fell, False, info
+        return self._env.step(action)
 
-    def _obs(self) -> np.ndarray:
-        return self._clip_obs(self._task.observe(self._ro[None, :])[0])
+    def readouts(self) -> dict[str, np.ndarray]:
+        """The simulation's named readouts after the last reset or step (palm frame, SI)."""
+        flat = self._env.readouts()
+        return {k: flat[a:b] for k, (a, b) in _core.readout_layout(self._env.tendons).items()}
+
+    def render(self) -> np.ndarray | None:  # type: ignore[override]
+        """The Rust-rendered RGB frame (height, width, 3) uint8 when ``render_mode="rgb_array"``."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array'")
+            return None
+        return self._env.render(self.render_width, self.render_height)

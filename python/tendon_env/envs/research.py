@@ -13,7 +13,7 @@ from gymnasium import spaces
 from .. import _core
 from .._validation import as_action, check_choice, check_number, reject_unknown
 from .base import FingerBaseEnv
-from .pinch import FORCE_HIGH_N, FORCE_LOW_N, WORKSPACE_CENTER_M, WORKSPACE_HALF_M
+from .pinch import default_config
 
 _TICK_KEYS = ("tick_q", "tick_tau", "tick_tendon_forces", "tick_tip_position", "tick_tip_force")
 
@@ -128,7 +128,7 @@ class FingerCartesianEnv(_ResearchEnv):
 
     ## Action — 6 values: x_d (3, m) then f_d (3, N), palm frame
     ``action_scale="normalized"``: ``Box(-1, 1, (6,))`` mapped affinely onto the same workspace
-    and force boxes as ``Pinch-v0``; ``"si"``: the raw SI targets (same bounds).
+    and force boxes as ``Pinch-v1``; ``"si"``: the raw SI targets (same bounds).
 
     ## Observation, reward, episode, info
     As ``FingerJoint-v0``; reward −‖x − x_d‖ (m).
@@ -149,7 +149,9 @@ class FingerCartesianEnv(_ResearchEnv):
         reject_unknown("keyword argument", unknown)
 
         def bounds(_nominal: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
-            return np.concatenate([WORKSPACE_CENTER_M - WORKSPACE_HALF_M, FORCE_LOW_N]), np.concatenate([WORKSPACE_CENTER_M + WORKSPACE_HALF_M, FORCE_HIGH_N])
+            cfg = default_config()  # the action boxes of Pinch (tendon_sim::task::PinchConfig)
+            c, h = np.array(cfg["workspace_center_m"]), np.array(cfg["workspace_half_m"])
+            return np.concatenate([c - h, cfg["force_low_n"]]), np.concatenate([c + h, cfg["force_high_n"]])
 
         super().__init__(controller=controller, plant=plant, action_scale=action_scale, si_bounds=bounds, sim_params=sim_params, render_mode=render_mode, render_width=render_width, render_height=render_height)
 

@@ -2,10 +2,10 @@
 //! behaviour lives in tendon-core and tendon-sim.
 #![allow(missing_docs)] // pyo3 macro-generated items; the user docs are in `_core.pyi`.
 
-mod batch;
 mod control;
 mod errors;
 mod sim;
+mod task;
 
 use pyo3::prelude::*;
 
@@ -13,7 +13,8 @@ use pyo3::prelude::*;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::PySim>()?;
     m.add_class::<sim::PySnapshot>()?;
-    m.add_class::<batch::PyBatch>()?;
+    m.add_class::<task::PyPinch>()?;
+    m.add_class::<task::PyPinchVector>()?;
     m.add_function(wrap_pyfunction!(sim::readout_layout, m)?)?;
     m.add_function(wrap_pyfunction!(sim::step_fields, m)?)?;
     for f in [

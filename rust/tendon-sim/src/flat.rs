@@ -1,32 +1,64 @@
 //! A flat `f64` layout of [`Readouts`], so that a foreign caller (the Python bindings, a batch)
-//! receives one array per step and slices it by name. The layout depends only on the number
-//! of tendons m.
+//! receives one array per step and slices it by name. The layout is generated from the one
+//! list in [`visit_readouts`]: names, sizes and the values written can never disagree.
 
 use crate::sim::{Readouts, StepOutput};
 
+/// Calls `f(name, values)` for every field of `r`, in layout order (flags as 0/1). This list is
+/// the layout.
+pub fn visit_readouts(r: &Readouts, mut f: impl FnMut(&'static str, &[f64])) {
+    let b = |v: bool| [if v { 1.0 } else { 0.0 }];
+    f("q", &r.q);
+    f("qdot", &r.qdot);
+    f("tendon_forces", &r.tendon_forces);
+    f("joint_torques", &r.joint_torques);
+    f("tip_position", &r.tip_position);
+    f("tip_velocity", &r.tip_velocity);
+    f("tip_force", &r.tip_force);
+    f("tip_contact_point", &r.tip_contact_point);
+    f("object_position", &r.object_position);
+    f("object_orientation", &r.object_orientation);
+    f("object_linear_velocity", &r.object_linear_velocity);
+    f("object_angular_velocity", &r.object_angular_velocity);
+    f("motor_angles", &r.motor_angles);
+    f("motor_velocities", &r.motor_velocities);
+    f("time_s", &[r.time_s]);
+    f("in_contact", &b(r.in_contact));
+    f("support_enabled", &b(r.support_enabled));
+    f("tension_saturated", &b(r.tension_saturated));
+    f("torque_scaled", &b(r.torque_scaled));
+}
+
+/// Readouts of a finger with `m` tendons, all zero (for layouts).
+fn zeros(m: usize) -> Readouts {
+    Readouts {
+        time_s: 0.0,
+        q: [0.0; 4],
+        qdot: [0.0; 4],
+        motor_angles: vec![0.0; m],
+        motor_velocities: vec![0.0; m],
+        tendon_forces: vec![0.0; m],
+        joint_torques: [0.0; 4],
+        tip_position: [0.0; 3],
+        tip_velocity: [0.0; 3],
+        tip_force: [0.0; 3],
+        tip_contact_point: [0.0; 3],
+        in_contact: false,
+        object_position: [0.0; 3],
+        object_orientation: [0.0; 4],
+        object_linear_velocity: [0.0; 3],
+        object_angular_velocity: [0.0; 3],
+        support_enabled: false,
+        tension_saturated: false,
+        torque_scaled: false,
+    }
+}
+
 /// Field names and sizes in layout order (m = tendons).
 pub fn readout_fields(m: usize) -> Vec<(&'static str, usize)> {
-    vec![
-        ("q", 4),
-        ("qdot", 4),
-        ("tendon_forces", m),
-        ("joint_torques", 4),
-        ("tip_position", 3),
-        ("tip_velocity", 3),
-        ("tip_force", 3),
-        ("tip_contact_point", 3),
-        ("object_position", 3),
-        ("object_orientation", 4),
-        ("object_linear_velocity", 3),
-        ("object_angular_velocity", 3),
-        ("motor_angles", m),
-        ("motor_velocities", m),
-        ("time_s", 1),
-        ("in_contact", 1),
-        ("support_enabled", 1),
-        ("tension_saturated", 1),
-        ("torque_scaled", 1),
-    ]
+    let mut fields = Vec::new();
+    visit_readouts(&zeros(m), |name, v| fields.push((name, v.len())));
+    fields
 }
 
 /// Total length of the flat readouts.
@@ -34,45 +66,19 @@ pub fn readout_len(m: usize) -> usize {
     readout_fields(m).iter().map(|(_, n)| n).sum()
 }
 
-/// Calls `f` with every value of `r` in layout order (flags as 0/1).
-pub fn for_each_readout(r: &Readouts, mut f: impl FnMut(f64)) {
-    let b = |v: bool| if v { 1.0 } else { 0.0 };
-    let parts: [&[f64]; 14] = [
-        &r.q,
-        &r.qdot,
-        &r.tendon_forces,
-        &r.joint_torques,
-        &r.tip_position,
-        &r.tip_velocity,
-        &r.tip_force,
-        &r.tip_contact_point,
-        &r.object_position,
-        &r.object_orientation,
-        &r.object_linear_velocity,
-        &r.object_angular_velocity,
-        &r.motor_angles,
-        &r.motor_velocities,
-    ];
-    for part in parts {
-        part.iter().for_each(|v| f(*v));
-    }
-    for v in [r.time_s, b(r.in_contact), b(r.support_enabled), b(r.tension_saturated), b(r.torque_scaled)] {
-        f(v);
-    }
-}
-
 /// Appends `r` in layout order.
 pub fn write_readouts(r: &Readouts, out: &mut Vec<f64>) {
-    for_each_readout(r, |v| out.push(v));
+    visit_readouts(r, |_, v| out.extend_from_slice(v));
 }
 
 /// Writes `r` into `out` (of length [`readout_len`]) in layout order.
 pub fn write_readouts_into(r: &Readouts, out: &mut [f64]) {
-    let mut it = out.iter_mut();
-    for_each_readout(r, |v| {
-        if let Some(slot) = it.next() {
-            *slot = v;
+    let mut at = 0;
+    visit_readouts(r, |_, v| {
+        if let Some(slot) = out.get_mut(at..at + v.len()) {
+            slot.copy_from_slice(v);
         }
+        at += v.len();
     });
 }
 
@@ -95,5 +101,8 @@ mod tests {
         write_readouts(&sim.readouts(), &mut v);
         assert_eq!(v.len(), readout_len(8));
         assert_eq!(&v[..4], &sim.readouts().q);
+        let mut w = vec![f64::NAN; readout_len(8)];
+        write_readouts_into(&sim.readouts(), &mut w);
+        assert_eq!(v, w);
     }
 }

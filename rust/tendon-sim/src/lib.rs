@@ -6,7 +6,6 @@
 #![warn(missing_docs)]
 #![allow(rustdoc::broken_intra_doc_links)]
 
-pub mod batch;
 pub mod convert;
 pub mod flat;
 pub mod params;
@@ -17,6 +16,7 @@ pub mod rapier_plant;
 pub mod render;
 pub mod sensing;
 pub mod sim;
+pub mod task;
 
 pub use params::{FailureParams, ObjectParams, ObjectShape, SceneParams, SimParams, TimingParams};
 pub use randomize::{EpisodeConfig, RandomizationParams};

@@ -1,6 +1,6 @@
 //! Seeded per-episode randomisation: one ChaCha8 stream per reset seed, no global RNG.
 
-use rand::{RngExt, SeedableRng};
+use rand::{Rng, RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use tendon_core::CoreError;
@@ -71,6 +71,15 @@ impl EpisodeConfig {
     }
 }
 
+/// A uniform draw from [lo, hi] (lo when the range is a point).
+pub fn draw_range(rng: &mut impl Rng, [lo, hi]: Range) -> f64 {
+    if hi > lo {
+        rng.random_range(lo..=hi)
+    } else {
+        lo
+    }
+}
+
 fn check_range(field: &str, r: &Option<Range>) -> Result<(), CoreError> {
     if let Some([lo, hi]) = r {
         if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
@@ -94,12 +103,12 @@ impl RandomizationParams {
 
     /// Draws an episode from `seed` (the same seed always gives the same episode).
     pub fn sample(&self, params: &SimParams, seed: u64) -> EpisodeConfig {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let mut draw = |r: &Option<Range>, nominal: f64| match r {
-            Some([lo, hi]) if hi > lo => rng.random_range(*lo..=*hi),
-            Some([lo, _]) => *lo,
-            None => nominal,
-        };
+        self.sample_with(params, &mut ChaCha8Rng::seed_from_u64(seed))
+    }
+
+    /// Draws an episode from `rng` (a task draws its own values from the same stream after).
+    pub fn sample_with(&self, params: &SimParams, rng: &mut impl Rng) -> EpisodeConfig {
+        let mut draw = |r: &Option<Range>, nominal: f64| r.map_or(nominal, |r| draw_range(rng, r));
         let mut cfg = EpisodeConfig::nominal(params);
         let o = &mut cfg.object;
         o.size_m = draw(&self.object_size_m, o.size_m);

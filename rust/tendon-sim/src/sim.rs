@@ -229,6 +229,11 @@ impl Sim {
         self.record = on;
     }
 
+    /// The parameters every episode starts from (before its episode is applied).
+    pub fn base_params(&self) -> &SimParams {
+        &self.base
+    }
+
     /// The parameters of the current episode.
     pub fn params(&self) -> &SimParams {
         &self.params

@@ -1,0 +1,97 @@
+//! Tasks: what an episode is — its configuration, the draw of each episode from a seed, the
+//! observation, reward, success, termination — above the physics of [`crate::Sim`].
+//!
+//! A task lives in tendon-sim rather than in a crate of its own: it needs `Sim` and nothing
+//! else, and a separate crate would add a boundary without a dependency to cut. Python only
+//! adapts a task to Gymnasium and SB3 (spaces from its [`layout::Layout`], docs from its config).
+//!
+//! The shape follows envpool: a task ([`Task`]) has a config with every knob and its default,
+//! a named observation layout and info record, and `reset`/`step`/`observe`; the generic
+//! [`vector::VecEnv`] (threads, seeding, autoreset, time limit) works for any task, and
+//! [`Episodic`] gives a single env the same seeding.
+
+pub mod config;
+pub mod layout;
+pub mod pinch;
+pub mod vector;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use tendon_core::CoreError;
+
+pub use config::{PinchConfig, PinchOptions};
+pub use layout::{Field, FieldSpec, InfoRecord, InfoValue, InfoVisitor, Layout, ObsSink};
+pub use pinch::{Pinch, PinchEpisode, PinchInfo};
+pub use vector::{AutoresetMode, StepBuffers, VecEnv};
+
+/// What one step gives besides the observation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Transition<I> {
+    /// Reward of the step.
+    pub reward: f64,
+    /// The episode ended by the task's rules (not by a time limit).
+    pub terminated: bool,
+    /// The per-step info.
+    pub info: I,
+    /// The simulation diverged during the step (the observation shows the last valid state,
+    /// the info and reward were computed from it); only a reset continues.
+    pub error: Option<CoreError>,
+}
+
+/// An episodic task on one simulated world.
+pub trait Task: Clone + Send {
+    /// Validated overrides of single episode values at `reset`.
+    type Options: Default + Sync;
+    /// The per-step info record.
+    type Info: InfoRecord + Default + Clone + Send;
+
+    /// Length of an action.
+    fn action_len(&self) -> usize;
+    /// The observation layout.
+    fn layout(&self) -> &Layout;
+    /// Checks reset options (before anything is reset).
+    fn check_options(&self, options: &Self::Options) -> Result<(), CoreError>;
+    /// Starts the episode drawn from `episode_seed`, with `options` fixing single values.
+    fn reset(&mut self, episode_seed: u64, options: &Self::Options) -> Result<(), CoreError>;
+    /// Checks an action's length and values.
+    fn check_action(&self, action: &[f64]) -> Result<(), CoreError> {
+        tendon_core::error::check_input("action", self.action_len(), action)
+    }
+    /// One step with `action` (already checked).
+    fn step(&mut self, action: &[f64]) -> Transition<Self::Info>;
+    /// Writes the observation of the current state.
+    fn observe(&self, sink: &mut dyn ObsSink);
+}
+
+/// A task with its own seed stream: `reset(Some(seed))` restarts the stream (Gymnasium's
+/// `reset(seed=...)`), `reset(None)` draws the next episode from it. Episode i of a stream
+/// seeded s is the same in a single env and in row i of a vector env seeded s.
+#[derive(Clone)]
+pub struct Episodic<T> {
+    /// The task.
+    pub task: T,
+    seeds: Option<ChaCha8Rng>,
+}
+
+impl<T: Task> Episodic<T> {
+    /// Wraps `task`; it must be reset with a seed before it steps.
+    pub fn new(task: T) -> Self {
+        Self { task, seeds: None }
+    }
+
+    /// Whether a seed was ever given.
+    pub fn is_seeded(&self) -> bool {
+        self.seeds.is_some()
+    }
+
+    /// Resets to the next episode of the stream (restarted at `seed` if given).
+    pub fn reset(&mut self, seed: Option<u64>, options: &T::Options) -> Result<(), CoreError> {
+        self.task.check_options(options)?;
+        if let Some(s) = seed {
+            self.seeds = Some(ChaCha8Rng::seed_from_u64(s));
+        }
+        let stream = self.seeds.as_mut().ok_or_else(|| CoreError::InvalidParameter { field: "seed".into(), value: "None".into(), reason: "the first reset needs a seed".into() })?;
+        let episode_seed = stream.next_u64();
+        self.task.reset(episode_seed, options)
+    }
+}

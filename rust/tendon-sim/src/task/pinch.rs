@@ -1,0 +1,427 @@
+//! The pinch task: close the fingertip on an object resting on the thumb pad, press it with a
+//! target grip force and keep holding it after its support withdraws. The agent sets Cartesian
+//! targets x_d, f_d (a normalised 6-vector) once per policy step; the Cartesian law (31) with
+//! tension management (9) runs at 1 kHz below it in [`Sim`].
+
+use std::f64::consts::PI;
+
+use nalgebra::Vector3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use tendon_core::{CartesianTargets, CoreError, Law, Targets};
+
+use super::config::{PinchConfig, PinchOptions};
+use super::layout::{Field, InfoRecord, InfoValue, InfoVisitor, Layout, ObsSink};
+use super::{Task, Transition};
+use crate::params::SimParams;
+use crate::randomize::{draw_range, EpisodeConfig, RandomizationParams};
+use crate::sim::{PlantKind, Readouts, Sim, StepOutput};
+
+/// Names of the reward terms, in the order they are summed.
+pub const REWARD_TERMS: [&str; 6] = ["approach", "force", "hold", "saturation", "excess_force", "drop"];
+
+/// What is drawn for one episode.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PinchEpisode {
+    /// The simulated scene's episode (object, tendon stiffness, ...).
+    pub sim: EpisodeConfig,
+    /// Target grip force [N].
+    pub target_force_n: f64,
+}
+
+/// The per-step info of the pinch task.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PinchInfo {
+    /// Reward terms in [`REWARD_TERMS`] order; they sum to the reward.
+    pub reward_terms: [f64; 6],
+    /// Held within the force band for the whole success window.
+    pub is_success: bool,
+    /// Grip normal force f_n = −f_z [N].
+    pub grip_force_n: f64,
+    /// Target grip force [N].
+    pub target_force_n: f64,
+    /// Object displacement since the support withdrew [m] (0 before).
+    pub slip_m: f64,
+    /// The fingertip touches something.
+    pub in_contact: bool,
+    /// The object fell (the episode terminates).
+    pub object_fell: bool,
+    /// Ticks of the step with tension management saturated.
+    pub tension_saturated_ticks: i64,
+    /// Ticks with the tendon-range flag.
+    pub tendon_range_ticks: i64,
+    /// Ticks with motor-torque scaling.
+    pub torque_scaled_ticks: i64,
+    /// Largest tendon force of the step [N].
+    pub peak_tendon_force_n: f64,
+}
+
+const REWARD_KEYS: [&str; 6] = ["reward_approach", "reward_force", "reward_hold", "reward_saturation", "reward_excess_force", "reward_drop"];
+
+impl InfoRecord for PinchInfo {
+    fn visit(&self, v: &mut dyn InfoVisitor) {
+        for (name, value) in REWARD_KEYS.iter().zip(self.reward_terms) {
+            v.entry(name, InfoValue::F64(value));
+        }
+        v.entry("is_success", InfoValue::Bool(self.is_success));
+        v.entry("grip_force_n", InfoValue::F64(self.grip_force_n));
+        v.entry("target_force_n", InfoValue::F64(self.target_force_n));
+        v.entry("slip_m", InfoValue::F64(self.slip_m));
+        v.entry("in_contact", InfoValue::Bool(self.in_contact));
+        v.entry("object_fell", InfoValue::Bool(self.object_fell));
+        v.entry("tension_saturated_ticks", InfoValue::Int(self.tension_saturated_ticks));
+        v.entry("tendon_range_ticks", InfoValue::Int(self.tendon_range_ticks));
+        v.entry("torque_scaled_ticks", InfoValue::Int(self.torque_scaled_ticks));
+        v.entry("peak_tendon_force_n", InfoValue::F64(self.peak_tendon_force_n));
+    }
+}
+
+/// Per-episode state of the rules.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct State {
+    steps: u64,
+    prev_action: [f64; 6],
+    start_object: [f64; 3],
+    /// Where the object was when the support withdrew.
+    pinched_at: Option<[f64; 3]>,
+    /// Consecutive steps held within the force band.
+    streak: u64,
+}
+
+/// The pinch task on one rapier finger.
+#[derive(Clone)]
+pub struct Pinch {
+    config: PinchConfig,
+    sim: Sim,
+    randomization: RandomizationParams,
+    layout: Layout,
+    pad_top_m: [f64; 3],
+    tip_radius_m: f64,
+    withdraw_step: u64,
+    hold_window: u64,
+    episode: PinchEpisode,
+    state: State,
+    last: Readouts,
+}
+
+fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let (x, y, z) = (a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+    (x * x + y * y + z * z).sqrt()
+}
+
+impl Pinch {
+    /// Validates `config` and `params` and builds the finger at the nominal episode (reset it
+    /// before stepping).
+    pub fn new(config: PinchConfig, params: SimParams) -> Result<Self, CoreError> {
+        config.validate()?;
+        let law = Law::Cartesian(config.law()?);
+        let sim = Sim::new(params, RandomizationParams::default(), law, PlantKind::Rapier)?;
+        let p = sim.params();
+        let dt = p.timing.control_dt_s * p.timing.ticks_per_step as f64;
+        let randomization = RandomizationParams {
+            object_shapes: vec![config.object_shape],
+            object_size_m: Some(config.object_size_range_m),
+            object_mass_kg: Some(config.object_mass_range_kg),
+            object_friction: Some(config.object_friction_range),
+            object_offset_m: Some(config.object_offset_range_m),
+            tendon_stiffness_scale: Some(config.tendon_stiffness_scale_range),
+            ..Default::default()
+        };
+        let mut episode = PinchEpisode { sim: EpisodeConfig::nominal(p), target_force_n: config.target_force_range_n[0] };
+        episode.sim.object.shape = config.object_shape;
+        let mut task = Self {
+            pad_top_m: p.scene.thumb_pad_top_m,
+            tip_radius_m: p.scene.tip_pad_radius_m,
+            withdraw_step: (config.support_withdraw_time_s / dt).round() as u64,
+            hold_window: (config.success_window_s / dt).round() as u64,
+            last: sim.readouts(),
+            config,
+            sim,
+            randomization,
+            layout: Layout::default(),
+            episode,
+            state: State::default(),
+        };
+        task.reset_to(episode)?;
+        let mut layout = Layout::default();
+        task.observe(&mut layout);
+        task.layout = layout;
+        Ok(task)
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &PinchConfig {
+        &self.config
+    }
+
+    /// The simulation (read-only: for readouts, rendering, inspection).
+    pub fn sim(&self) -> &Sim {
+        &self.sim
+    }
+
+    /// The current episode.
+    pub fn episode(&self) -> &PinchEpisode {
+        &self.episode
+    }
+
+    /// The readouts after the last reset or step.
+    pub fn readouts(&self) -> &Readouts {
+        &self.last
+    }
+
+    /// Policy period [s].
+    pub fn dt_s(&self) -> f64 {
+        let t = &self.sim.params().timing;
+        t.control_dt_s * t.ticks_per_step as f64
+    }
+
+    /// Steps since reset.
+    pub fn steps(&self) -> u64 {
+        self.state.steps
+    }
+
+    /// The episode drawn from `seed`, with `options` fixing single values.
+    pub fn draw(&self, seed: u64, options: &PinchOptions) -> Result<PinchEpisode, CoreError> {
+        options.validate()?;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut sim = self.randomization.sample_with(self.sim.base_params(), &mut rng);
+        let mut target = draw_range(&mut rng, self.config.target_force_range_n);
+        let o = &mut sim.object;
+        o.size_m = options.object_size_m.unwrap_or(o.size_m);
+        o.mass_kg = options.object_mass_kg.unwrap_or(o.mass_kg);
+        o.friction = options.object_friction.unwrap_or(o.friction);
+        o.offset_m = options.object_offset_m.unwrap_or(o.offset_m);
+        sim.tendon_stiffness_scale = options.tendon_stiffness_scale.unwrap_or(sim.tendon_stiffness_scale);
+        target = options.target_force_n.unwrap_or(target);
+        Ok(PinchEpisode { sim, target_force_n: target })
+    }
+
+    /// Starts `episode`.
+    pub fn reset_to(&mut self, episode: PinchEpisode) -> Result<(), CoreError> {
+        self.sim.reset_with(episode.sim)?;
+        self.episode = episode;
+        self.last = self.sim.readouts();
+        self.state = State { start_object: self.last.object_position, ..State::default() };
+        Ok(())
+    }
+
+    /// The Cartesian targets of an action (clipped into [−1, 1]): x_d = c + a·h in the workspace
+    /// box, f_d affine from [−1, 1] onto [f_low, f_high], ẋ_d = 0 [m], [N].
+    pub fn targets_of(&self, action: &[f64; 6]) -> CartesianTargets {
+        let c = &self.config;
+        let a = action.map(|v| v.clamp(-1.0, 1.0));
+        let x = |k: usize| c.workspace_center_m[k] + a[k] * c.workspace_half_m[k];
+        let f = |k: usize| c.force_low_n[k] + (a[3 + k] + 1.0) * 0.5 * (c.force_high_n[k] - c.force_low_n[k]);
+        CartesianTargets { x_d: Vector3::new(x(0), x(1), x(2)), xdot_d: Vector3::zeros(), f_d: Vector3::new(f(0), f(1), f(2)) }
+    }
+
+    /// The action whose targets are `x_d` [m], `f_d` [N] (the inverse of [`Self::targets_of`],
+    /// clipped into [−1, 1]).
+    pub fn action_of(&self, x_d: [f64; 3], f_d: [f64; 3]) -> [f64; 6] {
+        let c = &self.config;
+        let mut a = [0.0; 6];
+        for k in 0..3 {
+            a[k] = (x_d[k] - c.workspace_center_m[k]) / c.workspace_half_m[k];
+            a[3 + k] = 2.0 * (f_d[k] - c.force_low_n[k]) / (c.force_high_n[k] - c.force_low_n[k]) - 1.0;
+        }
+        a.map(|v| v.clamp(-1.0, 1.0))
+    }
+
+    /// The rules after a step: reward terms, success, termination.
+    fn rules(&mut self, out: &StepOutput) -> (f64, bool, PinchInfo) {
+        let fixed = Fixed { pad_top_m: self.pad_top_m, tip_radius_m: self.tip_radius_m, hold_window: self.hold_window };
+        rules(&self.config, &fixed, &self.episode, &mut self.state, &self.last, out)
+    }
+}
+
+/// What the rules need of the scene and the clocks.
+struct Fixed {
+    pad_top_m: [f64; 3],
+    tip_radius_m: f64,
+    hold_window: u64,
+}
+
+/// The pinch rules after a step (a pure function of the readouts and the rule state).
+fn rules(c: &PinchConfig, fixed: &Fixed, episode: &PinchEpisode, s: &mut State, r: &Readouts, out: &StepOutput) -> (f64, bool, PinchInfo) {
+    let obj = r.object_position;
+    if s.pinched_at.is_none() && !r.support_enabled {
+        s.pinched_at = Some(obj);
+    }
+    let f_n = -r.tip_force[2];
+    let f_star = episode.target_force_n;
+    // Grasp point: the centre of the object's top face lifted by the pad radius.
+    let grasp = [obj[0], obj[1], obj[2] + (episode.sim.object.size_m + fixed.tip_radius_m)];
+    let d_start = dist(obj, s.start_object);
+    let d_tip = dist(r.tip_position, grasp);
+    let fell = obj[2] < fixed.pad_top_m[2] - c.fall_below_pad_m || d_start > c.fall_distance_m;
+    let slip = s.pinched_at.map_or(0.0, |p| dist(obj, p));
+    let held = s.pinched_at.is_some() && !fell && slip < c.slip_limit_m;
+    let err = (f_n - f_star).abs() / f_star;
+    s.streak = if held && r.in_contact && err <= c.force_tolerance { s.streak + 1 } else { 0 };
+    let ticks = out.ticks.max(1) as f64;
+    let terms = [
+        -c.w_approach * (d_tip / c.approach_scale_m).min(1.0),
+        if r.in_contact { c.w_force * (1.0 - err.min(1.0)) } else { 0.0 },
+        // Proportional to the margin left to the slip limit: holding still pays most.
+        if held { c.w_hold * (1.0 - slip / c.slip_limit_m) } else { 0.0 },
+        -c.w_saturation * 0.5 * (out.tendon_range_ticks as f64 + out.torque_scaled_ticks as f64) / ticks,
+        -c.w_excess_force * (f_n - 2.0 * f_star).max(0.0) / f_star,
+        if fell { -c.w_drop } else { 0.0 },
+    ];
+    let reward = terms[0] + terms[1] + terms[2] + terms[3] + terms[4] + terms[5];
+    let info = PinchInfo {
+        reward_terms: terms,
+        is_success: s.pinched_at.is_some() && s.streak >= fixed.hold_window,
+        grip_force_n: f_n,
+        target_force_n: f_star,
+        slip_m: slip,
+        in_contact: r.in_contact,
+        object_fell: fell,
+        tension_saturated_ticks: out.tension_saturated_ticks as i64,
+        tendon_range_ticks: out.tendon_range_ticks as i64,
+        torque_scaled_ticks: out.torque_scaled_ticks as i64,
+        peak_tendon_force_n: out.peak_tendon_force_n,
+    };
+    (reward, fell, info)
+}
+
+impl Task for Pinch {
+    type Options = PinchOptions;
+    type Info = PinchInfo;
+
+    fn action_len(&self) -> usize {
+        6
+    }
+
+    fn layout(&self) -> &Layout {
+        &self.layout
+    }
+
+    fn check_options(&self, options: &PinchOptions) -> Result<(), CoreError> {
+        options.validate()
+    }
+
+    fn reset(&mut self, episode_seed: u64, options: &PinchOptions) -> Result<(), CoreError> {
+        let episode = self.draw(episode_seed, options)?;
+        self.reset_to(episode)
+    }
+
+    fn step(&mut self, action: &[f64]) -> Transition<PinchInfo> {
+        let mut a = [0.0; 6];
+        for (slot, v) in a.iter_mut().zip(action) {
+            *slot = v.clamp(-1.0, 1.0);
+        }
+        if self.state.steps == self.withdraw_step {
+            self.sim.set_support(false);
+        }
+        let targets = Targets::Cartesian(self.targets_of(&a));
+        let (out, error) = match self.sim.step(&targets) {
+            Ok(out) => (out, None),
+            // The readouts show the last valid state; no tick of the step counts.
+            Err(e) => (StepOutput { ticks: 0, tension_saturated_ticks: 0, tendon_range_ticks: 0, torque_scaled_ticks: 0, peak_tendon_force_n: 0.0, trace: None }, Some(e)),
+        };
+        self.last = self.sim.readouts();
+        self.state.steps += 1;
+        self.state.prev_action = a;
+        let (reward, terminated, info) = self.rules(&out);
+        Transition { reward, terminated, info, error }
+    }
+
+    fn observe(&self, s: &mut dyn ObsSink) {
+        let r = &self.last;
+        let p = self.pad_top_m;
+        let rel = [r.object_position[0] - p[0], r.object_position[1] - p[1], r.object_position[2] - p[2]];
+        s.field(&Field { name: "q", low: -PI, high: PI, unit: "rad", doc: "joint angles (MCP ab/ad, MCP, PIP, DIP)" }, &r.q);
+        s.field(&Field { name: "qdot", low: -100.0, high: 100.0, unit: "rad/s", doc: "joint velocities" }, &r.qdot);
+        s.field(&Field { name: "tendon_forces", low: 0.0, high: 1000.0, unit: "N", doc: "tendon forces f_t" }, &r.tendon_forces);
+        s.field(&Field { name: "tip_position", low: -0.25, high: 0.25, unit: "m", doc: "fingertip position x (palm frame)" }, &r.tip_position);
+        s.field(&Field { name: "tip_velocity", low: -10.0, high: 10.0, unit: "m/s", doc: "fingertip velocity ẋ" }, &r.tip_velocity);
+        s.field(&Field { name: "tip_force", low: -200.0, high: 200.0, unit: "N", doc: "measured fingertip contact force (normal + friction, exerted)" }, &r.tip_force);
+        s.field(&Field { name: "object_rel_pad", low: -0.5, high: 0.5, unit: "m", doc: "object position relative to the thumb pad's top centre" }, &rel);
+        s.field(&Field { name: "object_velocity", low: -10.0, high: 10.0, unit: "m/s", doc: "object linear velocity" }, &r.object_linear_velocity);
+        s.field(&Field { name: "object_orientation", low: -1.0, high: 1.0, unit: "1", doc: "object orientation (unit quaternion w, x, y, z)" }, &r.object_orientation);
+        s.field(&Field { name: "target_force", low: 0.0, high: 10.0, unit: "N", doc: "the episode's target grip force" }, &[self.episode.target_force_n]);
+        s.field(&Field { name: "support", low: 0.0, high: 1.0, unit: "1", doc: "support in place (1) or withdrawn (0)" }, &[if r.support_enabled { 1.0 } else { 0.0 }]);
+        s.field(&Field { name: "previous_action", low: -1.0, high: 1.0, unit: "1", doc: "previous action" }, &self.state.prev_action);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn readouts() -> Readouts {
+        let mut r = crate::Sim::new(SimParams::default(), RandomizationParams::default(), Law::Cartesian(tendon_core::CartesianLaw::Generic), PlantKind::Rapier).unwrap().readouts();
+        r.object_position = [0.047, 0.0, -0.100];
+        r.support_enabled = false;
+        r.in_contact = true;
+        r
+    }
+
+    fn step_output(ticks: usize, range: usize, scaled: usize) -> StepOutput {
+        StepOutput { ticks, tension_saturated_ticks: 0, tendon_range_ticks: range, torque_scaled_ticks: scaled, peak_tendon_force_n: 42.0, trace: None }
+    }
+
+    #[test]
+    fn a_hand_computed_step_of_the_rules() {
+        let c = PinchConfig::default();
+        let fixed = Fixed { pad_top_m: [0.047, 0.0, -0.112], tip_radius_m: 0.009, hold_window: 2 };
+        let mut episode = PinchEpisode { sim: EpisodeConfig::nominal(&SimParams::default()), target_force_n: 4.0 };
+        episode.sim.object.size_m = 0.012;
+        // Pinched 1 mm higher than the object is now; the fingertip 1 cm from the grasp point
+        // (object top + pad radius = −0.079), pressing 5 N (25 % above the 4 N target).
+        let mut s = State { steps: 60, start_object: [0.047, 0.0, -0.099], pinched_at: Some([0.047, 0.0, -0.099]), ..State::default() };
+        let mut r = readouts();
+        r.tip_position = [0.047, 0.01, -0.079];
+        r.tip_force = [0.3, 0.0, -5.0];
+        let (reward, fell, info) = rules(&c, &fixed, &episode, &mut s, &r, &step_output(20, 4, 2));
+        let expected = [-0.5 * 0.5, 1.0 * (1.0 - 0.25), 1.0 * (1.0 - 0.001 / 0.005), -0.5 * 0.5 * 6.0 / 20.0, 0.0, 0.0];
+        for (k, (got, want)) in info.reward_terms.iter().zip(expected).enumerate() {
+            assert!((got - want).abs() < 1e-12, "term {} = {got}, expected {want}", REWARD_TERMS[k]);
+        }
+        assert!((reward - expected.iter().sum::<f64>()).abs() < 1e-12);
+        assert!(!fell && !info.object_fell && !info.is_success);
+        assert_eq!((info.grip_force_n, info.target_force_n, info.tendon_range_ticks, info.peak_tendon_force_n), (5.0, 4.0, 4, 42.0));
+        assert!((info.slip_m - 0.001).abs() < 1e-12);
+        assert_eq!(s.streak, 0, "25 % off the target is outside the ±20 % band");
+        // Within the band for hold_window steps: success; the excess-force term stays 0 below 2f*.
+        r.tip_force = [0.0, 0.0, -4.5];
+        rules(&c, &fixed, &episode, &mut s, &r, &step_output(20, 0, 0));
+        let (_, _, info) = rules(&c, &fixed, &episode, &mut s, &r, &step_output(20, 0, 0));
+        assert!(info.is_success && s.streak == 2);
+        // Pressing 10 N: excess force −0.5·(10 − 8)/4.
+        r.tip_force = [0.0, 0.0, -10.0];
+        let (_, _, info) = rules(&c, &fixed, &episode, &mut s, &r, &step_output(20, 0, 0));
+        assert!((info.reward_terms[4] + 0.5 * 2.0 / 4.0).abs() < 1e-12 && !info.is_success);
+    }
+
+    #[test]
+    fn a_fallen_object_terminates_with_the_drop_penalty() {
+        let c = PinchConfig::default();
+        let fixed = Fixed { pad_top_m: [0.047, 0.0, -0.112], tip_radius_m: 0.009, hold_window: 50 };
+        let episode = PinchEpisode { sim: EpisodeConfig::nominal(&SimParams::default()), target_force_n: 3.0 };
+        let mut s = State { start_object: [0.047, 0.0, -0.100], pinched_at: Some([0.047, 0.0, -0.100]), ..State::default() };
+        let mut r = readouts();
+        r.object_position = [0.047, -0.031, -0.100]; // 3.1 cm down along gravity
+        r.in_contact = false;
+        let (reward, fell, info) = rules(&c, &fixed, &episode, &mut s, &r, &step_output(20, 0, 0));
+        assert!(fell && info.object_fell);
+        assert_eq!(info.reward_terms[5], -10.0);
+        assert_eq!(info.reward_terms[2], 0.0, "a fallen object is not held");
+        assert!(reward <= -10.0);
+    }
+
+    #[test]
+    fn the_action_map_and_its_inverse_agree() {
+        let task = Pinch::new(PinchConfig::default(), SimParams::default()).unwrap();
+        let a = [0.3, -0.7, 1.0, -1.0, 0.25, 0.9];
+        let t = task.targets_of(&a);
+        let back = task.action_of([t.x_d.x, t.x_d.y, t.x_d.z], [t.f_d.x, t.f_d.y, t.f_d.z]);
+        for (x, y) in a.iter().zip(back) {
+            assert!((x - y).abs() < 1e-12);
+        }
+        assert_eq!(task.targets_of(&[-5.0; 6]).f_d, Vector3::new(-2.0, -2.0, -8.0), "actions are clipped into [-1, 1]");
+        assert_eq!(task.layout().len(), 35 + 8);
+    }
+}
