@@ -5,4 +5,5 @@ cd "$(dirname "$0")/.."
 cargo clippy --workspace --all-targets --locked -- -D warnings
 cargo test --workspace --release --locked
 . scripts/env.sh test
+"$PY" -m mypy.stubtest tendon_env._core   # the hand-written stubs match the built module
 "$PY" -m pytest

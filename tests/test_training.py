@@ -133,3 +133,42 @@ def test_train_rejects_an_unknown_config_key(tmp_path) -> None:
     bad.write_text((ROOT / "training" / "configs" / "tiny.yaml").read_text() + "learning_rat: 0.1\n")
     done = subprocess.run([sys.executable, str(ROOT / "training" / "train.py"), str(bad), "--out", str(tmp_path / "o")], capture_output=True, text=True, timeout=600)
     assert done.returncode != 0 and "learning_rat" in done.stderr
+
+
+def test_evaluate_counts_a_fixed_number_of_episodes_per_env() -> None:
+    """Env 0 ends an episode every step, env 1 every 10 steps: the first-finished rule would give
+    mostly env 0's episodes; the fixed split gives half of each (as SB3's evaluate_policy)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("train", ROOT / "training" / "train.py")
+    train_mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(train_mod)
+
+    class FakeEnv:
+        num_envs = 2
+
+        def __init__(self) -> None:
+            self.t = 0
+
+        def seed(self, seed: int) -> None:
+            self.seed_ = seed
+
+        def reset(self) -> np.ndarray:
+            return np.zeros((2, 1))
+
+        def step(self, action):
+            self.t += 1
+            done = np.array([True, self.t % 10 == 0])
+            infos = [{"is_success": False}, {"is_success": True}]
+            return np.zeros((2, 1)), np.zeros(2), done, infos
+
+        def get_original_reward(self) -> np.ndarray:
+            return np.array([0.0, 1.0])
+
+    class Model:
+        def predict(self, obs, deterministic=True):
+            return np.zeros((2, 1)), None
+
+    mean, success = train_mod.evaluate(Model(), FakeEnv(), episodes=8, seed=5)
+    assert success == 0.5, "4 episodes of each env"
+    assert mean == 5.0  # (4·0 + 4·10) / 8

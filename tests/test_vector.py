@@ -165,3 +165,34 @@ def test_sb3_vec_env_contract_and_learning(tmp_path) -> None:
     train.training = False
     mean, std = evaluate_policy(model, train, n_eval_episodes=4, warn=False)
     assert np.isfinite(mean) and np.isfinite(std)
+
+
+def test_reset_env_and_the_observation_layout_are_public() -> None:
+    env = tendon_env.make_vec(num_envs=3, autoreset_mode="same_step")
+    single = gym.make("tendon_env/Pinch-v1").unwrapped
+    assert env.observation_layout == single.observation_layout
+    assert list(env.observation_layout)[:3] == ["q", "qdot", "tendon_forces"]
+    env.reset(seed=0)
+    obs, info = env.reset_env(1, seed=123, options={"target_force_n": 4.0})
+    ref, ref_info = single.reset(seed=123, options={"target_force_n": 4.0})
+    assert np.array_equal(obs, ref) and info["episode"] == ref_info["episode"] and info["target_force_n"] == 4.0
+    assert obs[env.observation_layout["target_force"]][0] == np.float32(4.0)
+    # Env 1 continues like the single env; the others are untouched by its reset.
+    a = np.random.default_rng(0).uniform(-1, 1, (3, 6)).astype(np.float32)
+    out = env.step(a)
+    o1, r1, *_ = single.step(a[1])
+    assert np.array_equal(out[0][1], o1) and out[1][1] == r1
+    with pytest.raises(ConfigError, match="i="):
+        env.reset_env(3)
+    with pytest.raises(ConfigError, match="object_colour"):
+        env.reset_env(0, options={"object_colour": "red"})
+
+
+def test_sb3_get_attr_reads_the_task_configuration() -> None:
+    from tendon_env.sb3 import TendonVecEnv
+
+    venv = TendonVecEnv(2, w_force=3.0)
+    assert venv.get_attr("w_force") == [3.0, 3.0]
+    assert venv.get_attr("observation_layout")[0] == venv.observation_layout
+    with pytest.raises(AttributeError):
+        venv.get_attr("no_such_thing")

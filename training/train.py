@@ -56,20 +56,29 @@ def load_config(path: Path) -> dict[str, Any]:
 
 
 def evaluate(model: Any, env: VecNormalize, episodes: int, seed: int) -> tuple[float, float]:
-    """Mean return and success rate over ``episodes`` episodes seeded ``seed, seed+1, …``."""
+    """Mean return and success rate over ``episodes`` episodes on the fixed seed set.
+
+    As SB3's ``evaluate_policy``: env i runs a fixed number of episodes (``episodes`` split
+    evenly over the envs), so that short episodes (drops) are not over-represented by the envs
+    that finish first. The seeds are ``seed, seed+1, …`` (env i starts at ``seed + i``).
+    """
+    n = env.num_envs
+    targets = np.array([(episodes + i) // n for i in range(n)])  # sums to `episodes`
     env.seed(seed)
     obs = env.reset()
-    returns, successes = [], []
-    current = np.zeros(env.num_envs)
-    while len(returns) < episodes:
+    returns: list[list[float]] = [[] for _ in range(n)]
+    successes: list[list[bool]] = [[] for _ in range(n)]
+    current = np.zeros(n)
+    while any(len(r) < t for r, t in zip(returns, targets)):
         action, _ = model.predict(obs, deterministic=True)
         obs, reward, done, infos = env.step(action)
         current += env.get_original_reward()
         for i in np.flatnonzero(done):
-            returns.append(current[i])
-            successes.append(bool(infos[i].get("is_success", False)))
+            if len(returns[i]) < targets[i]:
+                returns[i].append(current[i])
+                successes[i].append(bool(infos[i].get("is_success", False)))
             current[i] = 0.0
-    return float(np.mean(returns[:episodes])), float(np.mean(successes[:episodes]))
+    return float(np.mean(np.concatenate(returns))), float(np.mean(np.concatenate(successes)))
 
 
 class FixedSeedEval(BaseCallback):

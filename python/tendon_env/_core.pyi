@@ -2,21 +2,27 @@
 through the Gymnasium environments and ``tendon_env.control``; this module is the thin layer
 they stand on. All arrays are fresh float64 (uint8 for frames); units are SI."""
 
-from typing import Final
+from typing import Any, Final
+
+from typing_extensions import Self, final
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = ["CARTESIAN_LAWS", "JOINT_LAWS", "PLANTS", "Pinch", "PinchVector", "Sim", "Snapshot", "__version__", "cartesian_law", "combined_force_28", "distribute", "forward_kinematics", "generic_21", "jacobian", "jacobian_pinv", "joint_law", "position_17", "pretension", "readout_layout", "routing_matrix", "step_fields", "tendon_forces_9"]
 
 __version__: Final[str]
 JOINT_LAWS: Final[list[str]]
 CARTESIAN_LAWS: Final[list[str]]
 PLANTS: Final[list[str]]
 
-F64 = npt.NDArray[np.float64]
+_F64 = npt.NDArray[np.float64]
 
+@final
 class Snapshot:
     """A saved simulation state (``Sim.snapshot``)."""
 
+@final
 class Sim:
     """One simulated finger: tendon-core's controller at 1 kHz driving a plant.
 
@@ -32,7 +38,7 @@ class Sim:
         ConfigError: invalid parameters or names.
     """
 
-    def __init__(self, params_json: str = "{}", randomization_json: str = "{}", law_kind: str = "cartesian", law: str = "generic", plant: str = "rapier") -> None: ...
+    def __new__(cls, params_json: str = "{}", randomization_json: str = "{}", law_kind: str = "cartesian", law: str = "generic", plant: str = "rapier") -> Self: ...
     @property
     def tendons(self) -> int:
         """Number of tendons m."""
@@ -52,7 +58,7 @@ class Sim:
         """Resets to an explicit episode. Raises ConfigError for invalid values."""
     def set_support(self, enabled: bool) -> None:
         """Withdraws (False) or restores (True) the support under the object."""
-    def step(self, targets: F64, record: bool = False) -> tuple[F64, F64, dict[str, np.ndarray] | None]:
+    def step(self, targets: _F64, record: bool = False) -> tuple[_F64, _F64, dict[str, np.ndarray] | None]:
         """One policy step (``ticks_per_step`` control ticks), GIL released.
 
         Args:
@@ -69,7 +75,7 @@ class Sim:
             ValueError: wrong length or non-finite targets.
             SimulationError: the simulation diverged (then only ``reset`` continues).
         """
-    def readouts(self) -> F64:
+    def readouts(self) -> _F64:
         """The current readouts (flat, ``readout_layout(tendons)``)."""
     def render(self, width: int, height: int) -> npt.NDArray[np.uint8]:
         """An RGB frame (height, width, 3) of the rapier scene. ConfigError on paper plants."""
@@ -85,49 +91,122 @@ def step_fields() -> list[str]:
     """Names of the step summary entries."""
 
 def routing_matrix(params_json: str = "{}") -> npt.NDArray[np.float64]: ...
-def pretension(params_json: str = "{}") -> F64: ...
-def forward_kinematics(q: F64, params_json: str = "{}") -> F64: ...
-def jacobian(q: F64, params_json: str = "{}") -> npt.NDArray[np.float64]: ...
-def jacobian_pinv(q: F64, params_json: str = "{}") -> npt.NDArray[np.float64]: ...
-def tendon_forces_9(tau_c: F64, params_json: str = "{}") -> F64: ...
-def distribute(tau_c: F64, params_json: str = "{}") -> tuple[F64, bool]: ...
-def joint_law(law: str, tau_d: F64, tau_dq: F64, tau: F64, params_json: str = "{}") -> F64: ...
-def position_17(tau_d: F64, tau_dq: F64, params_json: str = "{}") -> F64: ...
-def generic_21(tau_d: F64, tau_dq: F64, params_json: str = "{}") -> F64: ...
-def cartesian_law(law: str, q: F64, f_d: F64, f_dx: F64, f: F64 | None = None, tau: F64 | None = None, q_d: F64 | None = None, params_json: str = "{}") -> F64: ...
-def combined_force_28(q: F64, f_d: F64, f_dx: F64, params_json: str = "{}") -> F64: ...
+def pretension(params_json: str = "{}") -> _F64: ...
+def forward_kinematics(q: _F64, params_json: str = "{}") -> _F64: ...
+def jacobian(q: _F64, params_json: str = "{}") -> npt.NDArray[np.float64]: ...
+def jacobian_pinv(q: _F64, params_json: str = "{}") -> npt.NDArray[np.float64]: ...
+def tendon_forces_9(tau_c: _F64, params_json: str = "{}") -> _F64: ...
+def distribute(tau_c: _F64, params_json: str = "{}") -> tuple[_F64, bool]: ...
+def joint_law(law: str, tau_d: _F64, tau_dq: _F64, tau: _F64, params_json: str = "{}") -> _F64: ...
+def position_17(tau_d: _F64, tau_dq: _F64, params_json: str = "{}") -> _F64: ...
+def generic_21(tau_d: _F64, tau_dq: _F64, params_json: str = "{}") -> _F64: ...
+def cartesian_law(law: str, q: _F64, f_d: _F64, f_dx: _F64, f: _F64 | None = None, tau: _F64 | None = None, q_d: _F64 | None = None, params_json: str = "{}") -> _F64: ...
+def combined_force_28(q: _F64, f_d: _F64, f_dx: _F64, params_json: str = "{}") -> _F64: ...
 
-class Batch:
-    """N independent simulations of one configuration, stepped by one call on a rayon pool
-    (GIL released), bit-identical to N ``Sim`` on any number of threads.
+_F32 = npt.NDArray[np.float32]
+_Bools = npt.NDArray[np.bool_]
+
+@final
+class Pinch:
+    """One env of the pinch task (``tendon_sim::task::pinch``): config, seeded episode draws,
+    observation, reward, success and termination in Rust, one call per step.
+
+    Args:
+        config: ``PinchConfig`` keyword arguments (missing keys default; an unknown or invalid
+            one raises ``ConfigError`` naming it).
+        sim_params: tendon-sim ``SimParams`` (nested dict, same rules).
+    """
+
+    def __new__(cls, config: dict[str, Any] | None = None, sim_params: dict[str, Any] | None = None) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The full configuration, defaults filled in."""
+    def observation_fields(self) -> list[dict[str, Any]]:
+        """The observation layout: per field ``name``, ``start``, ``stop``, ``low``, ``high``, ``unit``, ``doc``."""
+    @staticmethod
+    def info_fields() -> list[tuple[str, str]]:
+        """Names and kinds (``"float"``, ``"bool"``, ``"int"``) of the per-step info entries."""
+    @property
+    def dt_s(self) -> float:
+        """Policy period [s]."""
+    @property
+    def tendons(self) -> int:
+        """Number of tendons m."""
+    @property
+    def is_seeded(self) -> bool:
+        """Whether a seed was ever given to ``reset``."""
+    @property
+    def steps(self) -> int:
+        """Steps since the last reset."""
+    @property
+    def thumb_pad_top_m(self) -> tuple[float, float, float]:
+        """The thumb pad's top centre in the palm frame [m]: the origin of ``object_rel_pad``."""
+    def reset(self, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[_F32, dict[str, Any]]:
+        """Resets to the next episode of the seed stream (restarted at ``seed`` if given; the
+        first reset needs one). ``options`` fix single episode values (``ConfigError`` if invalid).
+        Returns the observation and the reset info (``q``, ``tip_position``, ``tip_force``,
+        ``target_force_n``, ``episode``)."""
+    def step(self, action: Any) -> tuple[_F32, float, bool, bool, dict[str, Any]]:
+        """One policy step: (observation, reward, terminated, truncated, info).
+
+        Raises:
+            TypeError: a non-real action dtype.
+            ValueError: a wrong shape or NaN/inf entries.
+            SimulationError: the simulation diverged (reset to continue).
+        """
+    def readouts(self) -> _F64:
+        """The simulation's flat readouts (``readout_layout(tendons)``)."""
+    def targets_of(self, action: Any) -> _F64:
+        """The Cartesian targets x_d [m], ẋ_d [m/s], f_d [N] (9 values) of an action."""
+    def action_of(self, x_d: tuple[float, float, float] | list[float], f_d: tuple[float, float, float] | list[float]) -> _F64:
+        """The action whose targets are x_d [m] and f_d [N], clipped into [-1, 1]."""
+    def episode(self) -> dict[str, Any]:
+        """The current episode (``sim``: the scene's episode, ``target_force_n``)."""
+    def render(self, width: int, height: int) -> npt.NDArray[np.uint8]:
+        """An RGB frame (height, width, 3) of the scene."""
+
+@final
+class PinchVector:
+    """N pinch envs stepped by one call on a rayon pool (GIL released), with seeding, the time
+    limit and autoreset in Rust; bit-identical to N ``Pinch`` envs on any number of threads.
 
     Args:
         num_envs: N ≥ 1.
         num_threads: pool size (0: all cores).
-        params_json, randomization_json, law_kind, law, plant: as for ``Sim``.
+        autoreset_mode: ``"next_step"`` or ``"same_step"``.
+        max_episode_steps: the time limit.
+        config, sim_params: as for ``Pinch``.
     """
 
-    def __init__(self, num_envs: int, num_threads: int = 0, params_json: str = "{}", randomization_json: str = "{}", law_kind: str = "cartesian", law: str = "generic", plant: str = "rapier") -> None: ...
+    def __new__(cls, num_envs: int, num_threads: int = 0, autoreset_mode: str = "next_step", max_episode_steps: int = 250, config: dict[str, Any] | None = None, sim_params: dict[str, Any] | None = None) -> Self: ...
     @property
     def num_envs(self) -> int: ...
     @property
     def num_threads(self) -> int: ...
     @property
+    def max_episode_steps(self) -> int: ...
+    @property
+    def obs_len(self) -> int: ...
+    @property
+    def info_len(self) -> int: ...
+    @property
     def tendons(self) -> int: ...
     @property
-    def readout_len(self) -> int: ...
-    def reset_with(self, i: int, episode_json: str) -> None:
-        """Resets env i to an explicit episode."""
-    def set_support(self, i: int, enabled: bool) -> None:
-        """Withdraws (False) or restores (True) env i's support."""
-    def step(self, targets: npt.NDArray[np.float64], active: npt.NDArray[np.bool_], readouts: npt.NDArray[np.float64], summaries: npt.NDArray[np.float64]) -> list[tuple[int, Exception]]:
-        """Steps the envs with ``active[i]`` (targets row i, (N, 9) or (N, 12)), writing rows of the
-        caller-owned ``readouts`` (N × readout_len) and ``summaries`` (N × 5) in place.
-
-        Returns:
-            (index, exception) for every env whose step failed (its readouts: last valid state).
-        """
-    def readouts_into(self, readouts: npt.NDArray[np.float64]) -> None:
-        """Writes every env's current readouts into ``readouts`` (N × readout_len)."""
-    def render(self, i: int, width: int, height: int) -> npt.NDArray[np.uint8]:
-        """An RGB frame of env i."""
+    def dt_s(self) -> float: ...
+    def config(self) -> dict[str, Any]: ...
+    def observation_fields(self) -> list[dict[str, Any]]: ...
+    @staticmethod
+    def info_fields() -> list[tuple[str, str]]:
+        """Names and kinds of the info entries: the columns of ``step``'s ``infos``."""
+    def reset(self, seeds: list[int | None], options: dict[str, Any] | list[dict[str, Any]], obs: _F32) -> None:
+        """Resets every env in parallel (env i with ``seeds[i]``; None: the next episode of its
+        stream), writing the observations into ``obs`` (N × obs_len)."""
+    def reset_env(self, i: int, seed: int | None, options: dict[str, Any] | None, obs: _F32) -> None:
+        """Resets env i alone, writing its observation into ``obs`` (obs_len)."""
+    def step(self, actions: _F64, obs: _F32, rewards: _F64, terminated: _Bools, truncated: _Bools, infos: _F64, stepped: _Bools, reset: _Bools, final_obs: _F32) -> list[tuple[int, Exception]]:
+        """Steps every env (actions N × 6), autoresetting as the mode says, writing the
+        caller-owned buffers in place; returns (index, SimulationError) of envs that diverged."""
+    def reset_info(self, i: int) -> dict[str, Any]:
+        """Env i's reset info (as ``Pinch.reset`` returns it)."""
+    def episode_steps(self, i: int) -> int: ...
+    def readouts(self, i: int) -> _F64: ...
+    def render(self, i: int, width: int, height: int) -> npt.NDArray[np.uint8]: ...
