@@ -123,12 +123,25 @@ pub struct TimingParams {
     pub ticks_per_step: usize,
     /// Physics steps per control tick (the spring torques are recomputed every physics step).
     pub physics_substeps: usize,
-    /// rapier's `num_solver_iterations` (its internal substeps). 2: measured ~10 µs/step
-    /// with contacts; 1 lets the fingertip slide on the pad under large tangential loads.
+    /// rapier's `num_solver_iterations` (its internal substeps; each one re-runs the
+    /// multibody's forward kinematics and mass matrix). 1 with friction in the bias pass (below)
+    /// holds the pinch as well as 2 did without it (scripted sweep 36/40 vs 23/40 held, same
+    /// grip-force error) and is ~1.3× faster per policy step (measured 342 → 267 µs, held pinch).
+    /// Without friction in the bias pass, 1 lets the fingertip slide off the object.
     pub solver_iterations: usize,
+    /// rapier's `num_internal_pgs_iterations`: PGS sweeps per substep (default 1). 2 converges
+    /// the fingertip–object friction with one substep at no measurable cost (the solve is
+    /// ~10 % of a step; the per-substep multibody update dominates).
+    pub solver_pgs_iterations: usize,
+    /// rapier's `friction_in_bias_pass`: also solve friction in the biased (penetration
+    /// correcting) pass, not only in the relax pass. rapier's default (off) is tuned for tall
+    /// stacks; here, with one substep, friction solved once per step lets the pinched object
+    /// creep and drop.
+    pub friction_in_bias_pass: bool,
     /// Contact softness for contacts with a fixed body (thumb pad, support) [Hz]. rapier's
-    /// default 60 Hz lets a 3 N pinch sink ~1 mm into the pads; 300 Hz keeps it at ~0.1 mm
-    /// and is stable at the 0.5 ms solver substep (ω·h ≈ 0.9).
+    /// default 60 Hz lets a 3 N pinch sink ~1 mm into the pads; 300 Hz keeps it at ~0.1 mm.
+    /// rapier's soft contacts are implicit, so ω·h ≈ 1.9 at the 1 ms solver step is stable
+    /// (pinch, τ = Jᵀf and energy tests hold; 150 Hz dropped more objects in the sweep).
     pub static_contact_hz: f64,
     /// Contact softness between dynamic bodies (fingertip–object) [Hz].
     pub contact_hz: f64,
@@ -138,7 +151,7 @@ pub struct TimingParams {
 
 impl Default for TimingParams {
     fn default() -> Self {
-        Self { control_dt_s: 0.001, ticks_per_step: 20, physics_substeps: 1, solver_iterations: 2, static_contact_hz: 300.0, contact_hz: 300.0, contact_damping_ratio: 10.0 }
+        Self { control_dt_s: 0.001, ticks_per_step: 20, physics_substeps: 1, solver_iterations: 1, solver_pgs_iterations: 2, friction_in_bias_pass: true, static_contact_hz: 300.0, contact_hz: 300.0, contact_damping_ratio: 10.0 }
     }
 }
 
@@ -228,7 +241,7 @@ impl SimParams {
         if t.control_dt_s > 0.001 + 1e-12 {
             return Err(invalid("timing.control_dt_s", t.control_dt_s, "control ticks must run at ≥ 1 kHz"));
         }
-        for (name, v) in [("timing.ticks_per_step", t.ticks_per_step), ("timing.physics_substeps", t.physics_substeps), ("timing.solver_iterations", t.solver_iterations)] {
+        for (name, v) in [("timing.ticks_per_step", t.ticks_per_step), ("timing.physics_substeps", t.physics_substeps), ("timing.solver_iterations", t.solver_iterations), ("timing.solver_pgs_iterations", t.solver_pgs_iterations)] {
             if v == 0 || v > 1000 {
                 return Err(invalid(name, v as f64, "must be in 1..=1000"));
             }

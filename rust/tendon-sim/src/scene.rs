@@ -117,13 +117,22 @@ fn unwrap_joint(h: Option<MultibodyJointHandle>) -> Result<MultibodyJointHandle,
 
 /// Builds the world at the start posture.
 pub fn build(scene: &SceneParams, geometry: &FingerGeometry, timing: &TimingParams) -> Result<(World, Handles), CoreError> {
-    let mut params = IntegrationParameters { dt: timing.control_dt_s / timing.physics_substeps as f64, num_solver_iterations: timing.solver_iterations, ..Default::default() };
+    let mut params = IntegrationParameters {
+        dt: timing.control_dt_s / timing.physics_substeps as f64,
+        num_solver_iterations: timing.solver_iterations,
+        num_internal_pgs_iterations: timing.solver_pgs_iterations,
+        friction_in_bias_pass: timing.friction_in_bias_pass,
+        ..Default::default()
+    };
     // Finger-scale tolerances (defaults are tuned for metre-sized bodies): 0.2 mm penetration
     // slop and 2 mm speculative margin, no contact recycling (a recycled contact stays stale
     // until bodies move 5 cm, far more than a fingertip's workspace).
     params.normalized_allowed_linear_error = 0.0002;
     params.normalized_prediction_distance = 0.002;
     params.contact_recycling = false;
+    // No CCD: the object has it off and the finger links move < 1 mm per 1 ms step; rapier's
+    // automatic fast-body CCD pass still cost ~1.5 % of a step (callgrind) for nothing.
+    params.max_ccd_substeps = 0;
     params.static_contact_softness = SpringCoefficients { natural_frequency: timing.static_contact_hz, damping_ratio: timing.contact_damping_ratio };
     params.contact_softness = SpringCoefficients { natural_frequency: timing.contact_hz, damping_ratio: timing.contact_damping_ratio };
     let mut w = World {
