@@ -27,6 +27,14 @@ pub struct RapierPlant {
     delta0: DVector<f64>,
     q: DVector<f64>,
     qdot: DVector<f64>,
+    /// Tendon forces at the current (θ, q) [N]: computed once per physics step and read by
+    /// `measure`, the motor update and the divergence check.
+    f_t: DVector<f64>,
+    /// Per-step scratch (reused so that a tick does not allocate): spring forces predicted to
+    /// the end of the step [N], tendon stretch rate R q̇ [m/s], joint torques [N·m].
+    f_pred: DVector<f64>,
+    rq: DVector<f64>,
+    tau: DVector<f64>,
     contact: ContactReading,
     time_s: f64,
 }
@@ -49,6 +57,10 @@ impl Clone for RapierPlant {
             delta0: self.delta0.clone(),
             q: self.q.clone(),
             qdot: self.qdot.clone(),
+            f_t: self.f_t.clone(),
+            f_pred: self.f_pred.clone(),
+            rq: self.rq.clone(),
+            tau: self.tau.clone(),
             contact: self.contact,
             time_s: self.time_s,
         }
@@ -58,6 +70,9 @@ impl Clone for RapierPlant {
 impl RapierPlant {
     /// Builds the scene at the start posture with every tendon at its pretension `f_t0` [N].
     pub fn new(params: &SimParams, routing: Routing, f_t0: &DVector<f64>) -> Result<Self, CoreError> {
+        if routing.joints() != 4 {
+            return Err(CoreError::DimensionMismatch { quantity: "routing columns", expected: 4, got: routing.joints() });
+        }
         let (world, handles) = scene::build(&params.scene, &params.core.geometry, &params.timing)?;
         let q = DVector::from_column_slice(&params.scene.start_posture_rad);
         let spring = params.core.actuation.spring;
@@ -78,10 +93,15 @@ impl RapierPlant {
             delta0,
             q: q.clone(),
             qdot: DVector::zeros(4),
+            f_t: DVector::zeros(m),
+            f_pred: DVector::zeros(m),
+            rq: DVector::zeros(m),
+            tau: DVector::zeros(4),
             contact: ContactReading::default(),
             time_s: 0.0,
         };
         plant.read_joints();
+        plant.update_tendon_forces();
         Ok(plant)
     }
 
@@ -117,13 +137,25 @@ impl RapierPlant {
 
     /// Tendon forces from the spring elongations (6) [N].
     pub fn tendon_forces(&self) -> DVector<f64> {
-        self.forces_at(&self.theta, &self.q)
+        self.f_t.clone()
     }
 
-    fn forces_at(&self, theta: &DVector<f64>, q: &DVector<f64>) -> DVector<f64> {
+    /// Spring forces at the current θ and q into `out` [N], without allocating:
+    /// δ = r θ − R q + δ₀, f = spring(δ).
+    fn forces_into(&self, out: &mut DVector<f64>) {
         let spring = &self.actuation.spring;
-        let delta = theta * self.actuation.motor.pulley_radius_m - self.routing.matrix() * q + &self.delta0;
-        delta.map(|d| spring.force(d))
+        let r = self.actuation.motor.pulley_radius_m;
+        let rm = self.routing.matrix();
+        for i in 0..out.len() {
+            let rq: f64 = (0..rm.ncols()).map(|j| rm[(i, j)] * self.q[j]).sum();
+            out[i] = spring.force(self.theta[i] * r - rq + self.delta0[i]);
+        }
+    }
+
+    fn update_tendon_forces(&mut self) {
+        let mut f = std::mem::take(&mut self.f_t);
+        self.forces_into(&mut f);
+        self.f_t = f;
     }
 
     /// Enables or withdraws the support under the object.
@@ -168,7 +200,7 @@ impl RapierPlant {
 
     /// τ on each joint DoF as a torque pair about the joint's world axis: +τa on the child,
     /// −τa on the parent. User torques persist in rapier, so all are reset first.
-    fn apply_joint_torques(&mut self, tau: &DVector<f64>) {
+    fn apply_joint_torques(&mut self, tau: &[f64; 4]) {
         for h in self.handles.links {
             self.world.bodies[h].reset_torques(false);
         }
@@ -200,7 +232,7 @@ impl RapierPlant {
         if let Some(i) = self.theta.iter().position(|v| !v.is_finite()) {
             return diverged("motor_angles", i, self.theta[i]);
         }
-        let f = self.tendon_forces();
+        let f = &self.f_t;
         if let Some(i) = f.iter().position(|v| !v.is_finite() || *v > self.failure.hard_tendon_force_n) {
             return diverged("tendon_forces", i, f[i]);
         }
@@ -214,7 +246,7 @@ impl RapierPlant {
 
 impl Plant for RapierPlant {
     fn measure(&self) -> Measurement {
-        Measurement { q: self.q.clone(), qdot: self.qdot.clone(), tendon_forces: self.tendon_forces(), motor_velocity: self.theta_dot.clone(), tip_force: self.contact.force_n }
+        Measurement { q: self.q.clone(), qdot: self.qdot.clone(), tendon_forces: self.f_t.clone(), motor_velocity: self.theta_dot.clone(), tip_force: self.contact.force_n }
     }
 
     fn advance(&mut self, tau_m: &DVector<f64>, dt_s: f64, tick: u64) -> Result<(), CoreError> {
@@ -222,27 +254,29 @@ impl Plant for RapierPlant {
         let h = dt_s / self.substeps as f64;
         self.world.params.dt = h;
         for _ in 0..self.substeps {
-            // Motors (33), semi-implicit Euler.
-            let f_t = self.tendon_forces();
-            let acc = self.actuation.motor_acceleration(tau_m, &f_t);
-            self.theta_dot += acc * h;
-            self.theta += &self.theta_dot * h;
+            // Motors (33), semi-implicit Euler, from the forces at the step's start (`f_t`).
+            let motor = &self.actuation.motor;
+            for i in 0..self.theta.len() {
+                let acc = (tau_m[i] - self.f_t[i] * motor.pulley_radius_m) / motor.inertia_kgm2;
+                self.theta_dot[i] += acc * h;
+                self.theta[i] += self.theta_dot[i] * h;
+            }
             // Spring forces with the new θ, predicted to the end of the step along the current
             // joint velocity: f + K(−R q̇ h). This semi-implicit spring term keeps the stiff
             // tendon–link mode (~140 Hz) well damped at a 1 ms step.
-            let f_now = self.forces_at(&self.theta, &self.q);
-            let rq = self.routing.matrix() * &self.qdot * h;
-            let f_pred = DVector::from_fn(f_now.len(), |i, _| {
-                if f_now[i] > 0.0 {
-                    (f_now[i] - self.actuation.spring.stiffness_at_force(f_now[i]) * rq[i]).max(0.0)
-                } else {
-                    0.0
-                }
-            });
-            let tau = self.routing.transpose() * f_pred; // (2)
+            let mut f_pred = std::mem::take(&mut self.f_pred);
+            self.forces_into(&mut f_pred);
+            self.rq.gemv(h, self.routing.matrix(), &self.qdot, 0.0);
+            for (f, rq) in f_pred.iter_mut().zip(self.rq.iter()) {
+                *f = if *f > 0.0 { (*f - self.actuation.spring.stiffness_at_force(*f) * rq).max(0.0) } else { 0.0 };
+            }
+            self.tau.gemv(1.0, self.routing.transpose(), &f_pred, 0.0); // (2)
+            self.f_pred = f_pred;
+            let tau = [self.tau[0], self.tau[1], self.tau[2], self.tau[3]];
             self.apply_joint_torques(&tau);
             self.world.step(&mut self.pipeline);
             self.read_joints();
+            self.update_tendon_forces();
             self.contact = sensing::tip_contact(&self.world, &self.handles);
             self.time_s += h;
             self.check(tick)?;
