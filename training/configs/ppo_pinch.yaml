@@ -4,7 +4,7 @@ seed: 0
 n_envs: 16
 num_threads: 0            # rayon threads of the simulation: all cores
 torch_threads: 1          # the networks are small; leave the cores to the simulation
-total_timesteps: 2400000  # about 30 min on a 2-core machine
+total_timesteps: 1200000  # about 15 min on a 2-core machine (evaluation ≥ 0.99 from 600k steps in earlier runs)
 # PinchEnv keyword arguments. Force tracking weighs 3× the default: the success test wants the
 # grip within ±20 % of the target, and at weight 1 PPO settles for a grip that ignores the target.
 # Objects down to 8.5 mm (default 9 mm): the smallest ones are the hardest to hold, so training
