@@ -3,9 +3,15 @@
 set -euo pipefail
 VENV="${TENDON_VENV:-.venv}"
 if [ ! -x "$VENV/bin/python" ]; then
+    echo "==> creating the virtualenv $VENV"
     python3 -m venv "$VENV"
     "$VENV/bin/python" -m pip install --quiet --upgrade pip
 fi
-# Builds the Rust extension in release (maturin) and installs the package with its extras.
-"$VENV/bin/python" -m pip install --quiet ".[$1]"
+# The wheel of this checkout (dist/, built by maturin in release), then the package from it with
+# its extras: the same wheel that `pip install dist/*.whl` gives a user.
+bash scripts/build_wheel.sh "$VENV/bin/python"
+echo "==> installing tendon_env[$1] and its dependencies into $VENV"
+wheel=$(ls dist/tendon_env-*.whl)
+"$VENV/bin/python" -m pip install --force-reinstall --no-deps "$wheel"
+"$VENV/bin/python" -m pip install "${wheel}[$1]" | grep -v "^Requirement already satisfied" || true
 PY="$VENV/bin/python"

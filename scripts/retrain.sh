@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Retrains the shipped PPO policy from its config (about 30 min on 2 cores) into runs/ppo_pinch
+# Retrains the shipped PPO policy from its config (about 17 min on 2 cores) into runs/ppo_pinch
 # and benchmarks its best evaluation checkpoint against the scripted grasp into
 # runs/ppo_pinch/benchmark. To ship it: copy runs/ppo_pinch/best/* and eval.csv,
 # learning_curve.png, config.yaml into training/policies/ppo_pinch/.

@@ -3,7 +3,7 @@ seed: 0
 n_envs: 16
 num_threads: 0
 torch_threads: 1
-total_timesteps: 2400000
+total_timesteps: 1200000
 env_kwargs:
   w_force: 3.0
   w_saturation: 1.0

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Builds the abi3 wheel of tendon_env (one wheel for CPython ≥ 3.10) with maturin into dist/.
+# Needs a Rust toolchain; the wheel itself installs without one (pip install dist/*.whl).
+# Usage: bash scripts/build_wheel.sh [PYTHON]   (PYTHON: the interpreter to run maturin with)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY="${1:-python3}"
+if ! "$PY" -m maturin --version >/dev/null 2>&1; then
+    echo "==> installing maturin"
+    "$PY" -m pip install "maturin>=1.16,<2"
+fi
+rm -rf dist
+echo "==> building the Rust extension and the wheel (maturin, release profile: about 3 min on 2 cores)"
+"$PY" -m maturin build --release --locked --out dist
+ls -l dist

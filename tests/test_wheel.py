@@ -1,0 +1,46 @@
+"""The wheel in dist/ (scripts/build_wheel.sh; the test command builds it) installs into a fresh
+virtualenv without a Rust toolchain on the path and runs the README's quickstart there."""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import tendon_env
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def quickstart() -> str:
+    readme = (ROOT / "README.md").read_text()
+    section = readme.split("## Quickstart", 1)[1]
+    return re.search(r"```python\n(.*?)```", section, re.S).group(1)
+
+
+@pytest.mark.slow
+def test_the_wheel_installs_without_rust_and_runs_the_quickstart(tmp_path) -> None:
+    wheels = sorted((ROOT / "dist").glob("tendon_env-*.whl"))
+    if not wheels:
+        subprocess.run(["bash", str(ROOT / "scripts" / "build_wheel.sh"), sys.executable], check=True, cwd=ROOT)
+        wheels = sorted((ROOT / "dist").glob("tendon_env-*.whl"))
+    (wheel,) = wheels
+    assert f"-{tendon_env.__version__}-" in wheel.name and "abi3" in wheel.name, wheel.name
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    # A PATH without cargo/rustc: the wheel must not need them.
+    path = os.pathsep.join(p for p in os.environ["PATH"].split(os.pathsep) if not (Path(p) / "cargo").exists() and not (Path(p) / "rustc").exists())
+    env = {**os.environ, "PATH": f"{venv / 'bin'}{os.pathsep}{path}"}
+    env.pop("CARGO_HOME", None)
+    assert shutil.which("cargo", path=env["PATH"]) is None and shutil.which("rustc", path=env["PATH"]) is None
+    subprocess.run([str(venv / "bin" / "python"), "-m", "pip", "install", "--quiet", str(wheel)], check=True, env=env, timeout=900)
+    script = tmp_path / "quickstart.py"
+    script.write_text(quickstart())
+    done = subprocess.run([str(venv / "bin" / "python"), str(script)], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "reward_force" in done.stdout, done.stdout
