@@ -230,14 +230,3 @@ def test_diverging_simulation_raises_simulation_error() -> None:
     assert isinstance(err.value, Exception)  # not a BaseException-only PanicException
     obs, _ = env.reset(seed=0)  # a reset recovers a valid state
     assert np.isfinite(obs).all()
-
-
-def test_envs_pickle_by_factory_and_deepcopy_is_refused_cleanly() -> None:
-    # SB3 SubprocVecEnv pickles the factory, not the env.
-    import pickle
-
-    factory = lambda: gym.make("tendon_env/Pinch-v1")  # noqa: E731
-    assert pickle.loads(pickle.dumps(gym.spec("tendon_env/Pinch-v1"))).id == "tendon_env/Pinch-v1"
-    env = factory()
-    with pytest.raises(TypeError):
-        copy.deepcopy(env.unwrapped.task)

@@ -83,6 +83,12 @@ class Sim:
         """Saves the whole state."""
     def restore(self, snapshot: Snapshot) -> None:
         """Restores a saved state; stepping continues bit-identically."""
+    def snapshot_bytes(self) -> bytes:
+        """The whole state as versioned bytes (``pickle`` and ``copy`` use them)."""
+    @staticmethod
+    def from_snapshot_bytes(data: bytes) -> Sim:
+        """An object from ``snapshot_bytes()``; it continues bit-identically. ``ConfigError``
+        for bytes of another format version or another kind of object."""
 
 def readout_layout(tendons: int) -> dict[str, tuple[int, int]]:
     """Name → (start, stop) of each field of the flat readouts."""
@@ -163,6 +169,12 @@ class Pinch:
         """The current episode (``sim``: the scene's episode, ``target_force_n``)."""
     def render(self, width: int, height: int) -> npt.NDArray[np.uint8]:
         """An RGB frame (height, width, 3) of the scene."""
+    def snapshot_bytes(self) -> bytes:
+        """The whole state as versioned bytes (``pickle`` and ``copy`` use them)."""
+    @staticmethod
+    def from_snapshot_bytes(data: bytes) -> Pinch:
+        """An object from ``snapshot_bytes()``; it continues bit-identically. ``ConfigError``
+        for bytes of another format version or another kind of object."""
 
 @final
 class PinchVector:
@@ -210,3 +222,9 @@ class PinchVector:
     def episode_steps(self, i: int) -> int: ...
     def readouts(self, i: int) -> _F64: ...
     def render(self, i: int, width: int, height: int) -> npt.NDArray[np.uint8]: ...
+    def snapshot_bytes(self) -> bytes:
+        """The whole state as versioned bytes (``pickle`` and ``copy`` use them)."""
+    @staticmethod
+    def from_snapshot_bytes(data: bytes) -> PinchVector:
+        """An object from ``snapshot_bytes()``; it continues bit-identically. ``ConfigError``
+        for bytes of another format version or another kind of object."""

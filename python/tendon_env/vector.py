@@ -19,6 +19,7 @@ valid state, and it is reset like any finished env. The other envs are not distu
 
 from __future__ import annotations
 
+import copy
 import secrets
 from typing import Any
 
@@ -97,6 +98,10 @@ class PinchVectorEnv(VectorEnv):
         self._reset = np.zeros(n, bool)
         self._seeded = False
         self.spec = gym.spec(ENV_ID) if ENV_ID in gym.registry else None
+
+    def __copy__(self) -> PinchVectorEnv:
+        # A shallow copy would share the Rust worlds: copies are always independent.
+        return copy.deepcopy(self)
 
     @property
     def num_threads(self) -> int:

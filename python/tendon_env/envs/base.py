@@ -6,6 +6,7 @@ A concrete environment owns its spaces, observation, reward and termination; thi
 
 from __future__ import annotations
 
+import copy
 import json
 from typing import Any
 
@@ -56,6 +57,10 @@ class FingerBaseEnv(gym.Env):
         self._step_fields = {k: i for i, k in enumerate(_core.step_fields())}
         self._nominal = json.loads(self._sim.params_json())
         self._ro = self._sim.readouts()
+
+    def __copy__(self) -> FingerBaseEnv:
+        # A shallow copy would share the Rust simulation: copies are always independent.
+        return copy.deepcopy(self)
 
     # --- clocks -------------------------------------------------------------------------------
     @property

@@ -8,6 +8,7 @@ observation layout, the docstring tables from its layout and configuration.
 
 from __future__ import annotations
 
+import copy
 import json
 from typing import Any
 
@@ -174,6 +175,10 @@ class PinchEnv(gym.Env):
     def dt(self) -> float:
         """Policy period [s]."""
         return self._env.dt_s
+
+    def __copy__(self) -> PinchEnv:
+        # A shallow copy would share the Rust world: copies are always independent.
+        return copy.deepcopy(self)
 
     @property
     def task(self) -> Any:

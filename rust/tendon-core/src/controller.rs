@@ -14,7 +14,7 @@ use crate::routing::Routing;
 use crate::tension::{scale_motor_torques, TensionManager};
 
 /// A law of either family.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Law {
     /// Joint space (targets q_d, q̇_d, τ_d).
     Joint(JointLaw),
@@ -77,7 +77,7 @@ pub struct Measurement {
 }
 
 /// The output of one tick.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Command {
     /// τ_c, the generalised command fed to (9) [N·m].
     pub tau_c: DVector<f64>,
@@ -96,7 +96,7 @@ pub struct Command {
 }
 
 /// The decoupled controller with its inner loop.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Controller {
     law: Law,
     routing: Routing,

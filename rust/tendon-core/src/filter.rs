@@ -5,7 +5,7 @@ use nalgebra::DVector;
 
 /// y' = (u − y)/T, discretised exactly for a zero-order-held input:
 /// y ← y + (1 − e^{−dt/T})(u − y). Stable for any dt; T = 0 passes the input through.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LowPass {
     time_constant_s: f64,
     state: DVector<f64>,

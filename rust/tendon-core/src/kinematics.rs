@@ -44,7 +44,7 @@ impl Default for FingerGeometry {
 }
 
 /// Endpoint kinematics of the finger.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Kinematics {
     geometry: FingerGeometry,
 }

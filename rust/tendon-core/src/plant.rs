@@ -21,7 +21,7 @@ pub trait Plant {
 }
 
 /// Free space or all joints clamped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum PaperPlantKind {
     /// (34): τ = Rᵀf_t = 0, joints follow the motors quasi-statically.
     Free,
@@ -30,7 +30,7 @@ pub enum PaperPlantKind {
 }
 
 /// State of the paper plant.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct PaperPlant {
     kind: PaperPlantKind,
     routing: Routing,

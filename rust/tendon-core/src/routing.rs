@@ -77,7 +77,7 @@ impl DavidRadii {
 }
 
 /// A validated routing matrix with its derived quantities, computed once at construction.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Routing {
     r: DMatrix<f64>,
     rt: DMatrix<f64>,

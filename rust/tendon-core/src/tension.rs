@@ -53,7 +53,7 @@ pub struct TensionResult {
 }
 
 /// Tension distribution for one routing, with buffers computed once.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct TensionManager {
     params: TensionParams,
     pinv_t: DMatrix<f64>,

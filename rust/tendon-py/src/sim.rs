@@ -2,7 +2,7 @@
 
 use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBytes, PyDict};
 use tendon_core::{CartesianLaw, CartesianTargets, CoreError, JointLaw, JointTargets, Law, Targets};
 use tendon_sim::flat::{readout_fields, step_summary, write_readouts, STEP_FIELDS};
 use tendon_sim::{EpisodeConfig, PlantKind, RandomizationParams, Sim, SimParams, Snapshot, StepOutput};
@@ -169,6 +169,22 @@ impl PySim {
     /// Restores a saved state (continues bit-identically).
     fn restore(&mut self, snapshot: &PySnapshot) {
         self.sim.restore(&snapshot.0);
+    }
+
+    /// The whole state as versioned bytes (pickle and copy use them).
+    fn snapshot_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        Ok(PyBytes::new(py, &self.sim.to_snapshot_bytes().py()?))
+    }
+
+    /// A sim from `snapshot_bytes()`; it continues bit-identically.
+    #[staticmethod]
+    fn from_snapshot_bytes(data: &[u8]) -> PyResult<Self> {
+        guard(|| Ok(Self { sim: Sim::from_snapshot_bytes(data).py()? }))
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyBytes>,))> {
+        let py = slf.py();
+        Ok((slf.get_type().getattr("from_snapshot_bytes")?, (slf.borrow().snapshot_bytes(py)?,)))
     }
 }
 

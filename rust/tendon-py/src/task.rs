@@ -5,7 +5,7 @@
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyBytes, PyDict, PyList};
 use tendon_core::CoreError;
 use tendon_sim::flat::write_readouts;
 use tendon_sim::task::layout::Float32Writer;
@@ -229,6 +229,22 @@ impl PyPinch {
         pythonize::pythonize(py, self.env.task.episode()).map_err(|e| PyValueError::new_err(e.to_string()))
     }
 
+    /// The whole state (simulation, rules, seed stream) as versioned bytes.
+    fn snapshot_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        Ok(PyBytes::new(py, &self.env.to_snapshot_bytes().py()?))
+    }
+
+    /// An env from `snapshot_bytes()`; it continues bit-identically.
+    #[staticmethod]
+    fn from_snapshot_bytes(data: &[u8]) -> PyResult<Self> {
+        guard(|| Ok(Self { env: Episodic::from_snapshot_bytes(data).py()? }))
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyBytes>,))> {
+        let py = slf.py();
+        Ok((slf.get_type().getattr("from_snapshot_bytes")?, (slf.borrow().snapshot_bytes(py)?,)))
+    }
+
     /// An RGB frame (height, width, 3) uint8 of the scene.
     fn render<'py>(&self, py: Python<'py>, width: usize, height: usize) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
         guard(|| {
@@ -376,6 +392,22 @@ impl PyPinchVector {
             let errors = py.detach(|| venv.step(a, out)).py()?;
             Ok(errors.into_iter().map(|(i, e): (usize, CoreError)| (i, to_py(e).into_value(py).into_any())).collect())
         })
+    }
+
+    /// Every env and the settings as versioned bytes.
+    fn snapshot_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        Ok(PyBytes::new(py, &self.venv.to_snapshot_bytes().py()?))
+    }
+
+    /// A vector env from `snapshot_bytes()`; it continues bit-identically.
+    #[staticmethod]
+    fn from_snapshot_bytes(data: &[u8]) -> PyResult<Self> {
+        guard(|| Ok(Self { venv: VecEnv::from_snapshot_bytes(data).py()? }))
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyBytes>,))> {
+        let py = slf.py();
+        Ok((slf.get_type().getattr("from_snapshot_bytes")?, (slf.borrow().snapshot_bytes(py)?,)))
     }
 
     /// What a reset of env i reported (its rest state and episode).

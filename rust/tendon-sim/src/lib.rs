@@ -16,6 +16,7 @@ pub mod rapier_plant;
 pub mod render;
 pub mod sensing;
 pub mod sim;
+pub mod snapshot;
 pub mod task;
 
 pub use params::{FailureParams, ObjectParams, ObjectShape, SceneParams, SimParams, TimingParams};

@@ -11,9 +11,12 @@ use crate::scene::{self, Handles, World};
 use crate::sensing::{self, ContactReading};
 
 /// The rapier-backed finger.
+#[derive(serde::Serialize, serde::Deserialize)]
 pub struct RapierPlant {
     world: World,
     handles: Handles,
+    /// Scratch memory only: a fresh one continues bit-identically (not saved in snapshots).
+    #[serde(skip, default = "PhysicsPipeline::new")]
     pipeline: PhysicsPipeline,
     routing: Routing,
     actuation: ActuationParams,

@@ -12,8 +12,8 @@ const FINGER: Group = Group::GROUP_1;
 const PALM: Group = Group::GROUP_2;
 const WORLD: Group = Group::GROUP_3;
 
-/// Everything rapier steps, bundled so that a snapshot is one `clone()`.
-#[derive(Clone)]
+/// Everything rapier steps, bundled so that a snapshot is one `clone()` (or one serde value).
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
 pub struct World {
     /// Gravity [m/s²].
     pub gravity: Vector,
@@ -61,7 +61,7 @@ impl World {
 }
 
 /// What a collider is, for sensing and rendering.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Part {
     /// Palm.
     Palm,
@@ -78,7 +78,7 @@ pub enum Part {
 }
 
 /// Handles into the world.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Handles {
     /// Palm body (fixed).
     pub palm: RigidBodyHandle,

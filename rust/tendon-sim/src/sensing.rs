@@ -9,7 +9,7 @@ use crate::convert::to_na;
 use crate::scene::{Handles, World};
 
 /// The fingertip's contact with everything it touches.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct ContactReading {
     /// Force the fingertip exerts on its environment, in the palm frame, normal and friction
     /// parts [N] — the f of (8), so that τ = Jᵀf at rest.

@@ -11,7 +11,7 @@ use crate::randomize::{EpisodeConfig, RandomizationParams};
 use crate::rapier_plant::RapierPlant;
 
 /// Which plant the loop drives.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum PlantKind {
     /// The rapier multibody finger with contacts.
     Rapier,
@@ -48,7 +48,7 @@ impl FromStr for PlantKind {
 }
 
 /// One of the plants, behind the same loop.
-#[derive(Clone)]
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
 pub enum AnyPlant {
     /// rapier.
     Rapier(Box<RapierPlant>),
@@ -114,7 +114,7 @@ pub struct StepOutput {
 }
 
 /// Named readouts of the current state (palm frame, SI units).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Readouts {
     /// Simulated time since reset [s].
     pub time_s: f64,
@@ -161,7 +161,7 @@ pub struct Readouts {
 pub struct Snapshot(Box<Sim>);
 
 /// A finger, its controller and its plant, with the clocks.
-#[derive(Clone)]
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
 pub struct Sim {
     base: SimParams,
     params: SimParams,
@@ -174,7 +174,10 @@ pub struct Sim {
     tick: u64,
     last: Option<Command>,
     record: bool,
+    /// A diverged sim is not saved (see [`Sim::to_snapshot_bytes`]), so these never are.
+    #[serde(skip)]
     failed: Option<CoreError>,
+    #[serde(skip)]
     frozen: Option<Readouts>,
 }
 
@@ -416,5 +419,19 @@ impl Sim {
     /// Restores a saved state.
     pub fn restore(&mut self, snapshot: &Snapshot) {
         *self = (*snapshot.0).clone();
+    }
+
+    /// The whole state as versioned bytes ([`crate::snapshot`]); a diverged sim refuses (it
+    /// must be reset first).
+    pub fn to_snapshot_bytes(&self) -> Result<Vec<u8>, CoreError> {
+        if let Some(e) = &self.failed {
+            return Err(CoreError::InvalidParameter { field: "snapshot".into(), value: e.to_string(), reason: "a diverged simulation cannot be saved; reset it first".into() });
+        }
+        crate::snapshot::to_bytes("Sim", self)
+    }
+
+    /// A sim from [`Self::to_snapshot_bytes`]; it continues bit-identically.
+    pub fn from_snapshot_bytes(bytes: &[u8]) -> Result<Self, CoreError> {
+        crate::snapshot::from_bytes("Sim", bytes)
     }
 }

@@ -215,3 +215,36 @@ fn a_diverging_env_is_reported_and_leaves_the_others_unchanged() {
     }
     assert!(!failed.is_empty() && failed.iter().all(|&i| i == 1), "env 1 diverged and was reported: {failed:?}");
 }
+
+#[test]
+fn snapshot_bytes_continue_bit_identically() {
+    let mut env = Episodic::new(task());
+    env.reset(Some(11), &PinchOptions::default()).unwrap();
+    for k in 0..30 {
+        env.task.step(&action(0, k));
+    }
+    let bytes = env.to_snapshot_bytes().unwrap();
+    let mut twin: Episodic<Pinch> = Episodic::from_snapshot_bytes(&bytes).unwrap();
+    for k in 30..130 {
+        let (a, b) = (env.task.step(&action(0, k)), twin.task.step(&action(0, k)));
+        assert_eq!((a.reward.to_bits(), a.terminated, a.info), (b.reward.to_bits(), b.terminated, b.info));
+        assert_eq!(obs_of(&env.task), obs_of(&twin.task));
+        if a.terminated {
+            env.reset(None, &PinchOptions::default()).unwrap();
+            twin.reset(None, &PinchOptions::default()).unwrap();
+            assert_eq!(env.task.episode(), twin.task.episode(), "the seed stream is saved too");
+        }
+    }
+    let mut v = VecEnv::new(task(), 2, 2, AutoresetMode::NextStep, 15).unwrap();
+    let mut b1 = Buffers::new(&v);
+    v.reset(&[Some(1), Some(2)], &[PinchOptions::default()], &mut b1.obs).unwrap();
+    b1.step(&mut v, &[0.1; 12]);
+    let mut w = VecEnv::<Pinch>::from_snapshot_bytes(&v.to_snapshot_bytes().unwrap()).unwrap();
+    let mut b2 = Buffers::new(&w);
+    for s in 0..40 {
+        let actions: Vec<f64> = (0..2).flat_map(|i| action(i, s)).collect();
+        b1.step(&mut v, &actions);
+        b2.step(&mut w, &actions);
+        assert_eq!((&b1.obs, &b1.rewards, &b1.truncated, &b1.reset), (&b2.obs, &b2.rewards, &b2.truncated, &b2.reset));
+    }
+}

@@ -63,6 +63,36 @@ pub trait Task: Clone + Send {
     fn observe(&self, sink: &mut dyn ObsSink);
 }
 
+/// A task whose whole state can be saved as bytes and restored to continue bit-identically.
+pub trait SaveTask: Task + Sized {
+    /// The state (and the env's seed stream) as snapshot bytes.
+    fn save(&self, seeds: Option<&ChaCha8Rng>) -> Result<Vec<u8>, CoreError>;
+    /// A task and its seed stream from [`SaveTask::save`].
+    fn load(bytes: &[u8]) -> Result<(Self, Option<ChaCha8Rng>), CoreError>;
+}
+
+impl SaveTask for Pinch {
+    fn save(&self, seeds: Option<&ChaCha8Rng>) -> Result<Vec<u8>, CoreError> {
+        self.to_snapshot_bytes(seeds)
+    }
+    fn load(bytes: &[u8]) -> Result<(Self, Option<ChaCha8Rng>), CoreError> {
+        Self::from_snapshot_bytes(bytes)
+    }
+}
+
+impl<T: SaveTask> Episodic<T> {
+    /// The env (task and seed stream) as snapshot bytes.
+    pub fn to_snapshot_bytes(&self) -> Result<Vec<u8>, CoreError> {
+        self.task.save(self.seeds.as_ref())
+    }
+
+    /// An env from [`Self::to_snapshot_bytes`].
+    pub fn from_snapshot_bytes(bytes: &[u8]) -> Result<Self, CoreError> {
+        let (task, seeds) = T::load(bytes)?;
+        Ok(Self { task, seeds })
+    }
+}
+
 /// A task with its own seed stream: `reset(Some(seed))` restarts the stream (Gymnasium's
 /// `reset(seed=...)`), `reset(None)` draws the next episode from it. Episode i of a stream
 /// seeded s is the same in a single env and in row i of a vector env seeded s.
@@ -82,6 +112,16 @@ impl<T: Task> Episodic<T> {
     /// Whether a seed was ever given.
     pub fn is_seeded(&self) -> bool {
         self.seeds.is_some()
+    }
+
+    /// The seed stream (None before the first seeded reset).
+    pub fn seeds(&self) -> Option<&ChaCha8Rng> {
+        self.seeds.as_ref()
+    }
+
+    /// Wraps `task` with a given seed stream (as saved in a snapshot).
+    pub fn with_seeds(task: T, seeds: Option<ChaCha8Rng>) -> Self {
+        Self { task, seeds }
     }
 
     /// Resets to the next episode of the stream (restarted at `seed` if given).

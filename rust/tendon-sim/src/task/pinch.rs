@@ -78,7 +78,7 @@ impl InfoRecord for PinchInfo {
 }
 
 /// Per-episode state of the rules.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 struct State {
     steps: u64,
     prev_action: [f64; 6],
@@ -87,6 +87,17 @@ struct State {
     pinched_at: Option<[f64; 3]>,
     /// Consecutive steps held within the force band.
     streak: u64,
+}
+
+/// What a snapshot of a pinch env holds (the layout and derived constants are rebuilt).
+#[derive(Serialize, Deserialize)]
+struct PinchSnapshot {
+    config: PinchConfig,
+    sim: Sim,
+    episode: PinchEpisode,
+    state: State,
+    last: Readouts,
+    seeds: Option<ChaCha8Rng>,
 }
 
 /// The pinch task on one rapier finger.
@@ -148,6 +159,25 @@ impl Pinch {
         task.observe(&mut layout);
         task.layout = layout;
         Ok(task)
+    }
+
+    /// The whole state as versioned bytes (see [`crate::snapshot`]); with `seeds`, the
+    /// episode stream of an [`Episodic`] env. A diverged sim refuses (reset it first).
+    pub fn to_snapshot_bytes(&self, seeds: Option<&ChaCha8Rng>) -> Result<Vec<u8>, CoreError> {
+        self.sim.to_snapshot_bytes()?; // refuses a diverged sim with a clear error
+        let snap = PinchSnapshot { config: self.config.clone(), sim: self.sim.clone(), episode: self.episode, state: self.state, last: self.last.clone(), seeds: seeds.cloned() };
+        crate::snapshot::to_bytes("Pinch", &snap)
+    }
+
+    /// A task (and its seed stream) from [`Self::to_snapshot_bytes`]; it continues bit-identically.
+    pub fn from_snapshot_bytes(bytes: &[u8]) -> Result<(Self, Option<ChaCha8Rng>), CoreError> {
+        let s: PinchSnapshot = crate::snapshot::from_bytes("Pinch", bytes)?;
+        let mut task = Self::new(s.config, s.sim.base_params().clone())?;
+        task.sim = s.sim;
+        task.episode = s.episode;
+        task.state = s.state;
+        task.last = s.last;
+        Ok((task, s.seeds))
     }
 
     /// The configuration.

@@ -1,19 +1,21 @@
-//! N envs of one task stepped by one call on a rayon pool, with seeding, the time limit and
+//! N envs of one task stepped by one call on T threads, with seeding, the time limit and
 //! autoreset inside (Gymnasium's next-step and same-step modes), writing into caller-owned
-//! buffers. The worlds share nothing, so env i's results do not depend on the thread count
+//! buffers. The calling thread works too: it and T − 1 pool threads take envs from one queue
+//! (a thread that blocks while others work costs a wake-up per call, ~0.2 ms on a VM). The worlds share nothing, so env i's results do not depend on the thread count
 //! or on the other envs: row i equals a single [`Episodic`] env seeded like it, bit for bit.
 
 use std::str::FromStr;
 
-use rayon::prelude::*;
+use std::sync::Mutex;
+
 use tendon_core::error::check_len;
 use tendon_core::CoreError;
 
 use super::layout::{Float32Writer, InfoRecord};
-use super::{Episodic, Task};
+use super::{Episodic, SaveTask, Task};
 
 /// When a finished env is reset (Gymnasium's `AutoresetMode`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum AutoresetMode {
     /// The step after the one that ended an episode resets the env instead of stepping it
     /// (its action is ignored, its reward is 0, its flags are false).
@@ -80,7 +82,9 @@ struct Row<'a> {
 /// N envs of task `T`.
 pub struct VecEnv<T: Task> {
     slots: Vec<Slot<T>>,
-    pool: rayon::ThreadPool,
+    /// T − 1 helper threads (none for T = 1).
+    pool: Option<rayon::ThreadPool>,
+    threads: usize,
     mode: AutoresetMode,
     max_episode_steps: u64,
     obs_len: usize,
@@ -114,14 +118,20 @@ impl<T: Task> VecEnv<T> {
         if max_episode_steps == 0 {
             return Err(CoreError::InvalidParameter { field: "max_episode_steps".into(), value: "0".into(), reason: "must be ≥ 1".into() });
         }
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .map_err(|e| CoreError::InvalidParameter { field: "num_threads".into(), value: threads.to_string(), reason: e.to_string() })?;
+        let threads = if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads };
+        let pool = if threads > 1 {
+            let p = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads - 1)
+                .build()
+                .map_err(|e| CoreError::InvalidParameter { field: "num_threads".into(), value: threads.to_string(), reason: e.to_string() })?;
+            Some(p)
+        } else {
+            None
+        };
         let (obs_len, action_len) = (task.layout().len(), task.action_len());
         let info_len = T::Info::fields().len();
         let slots = tasks.into_iter().map(|t| Slot { env: Episodic::new(t), steps: 0, needs_reset: false }).collect();
-        Ok(Self { slots, pool, mode, max_episode_steps, obs_len, info_len, action_len })
+        Ok(Self { slots, pool, threads, mode, max_episode_steps, obs_len, info_len, action_len })
     }
 
     /// Number of envs.
@@ -134,9 +144,9 @@ impl<T: Task> VecEnv<T> {
         self.slots.is_empty()
     }
 
-    /// Threads of the pool.
+    /// Threads stepping the envs (the calling thread and the pool's).
     pub fn threads(&self) -> usize {
-        self.pool.current_num_threads()
+        self.threads
     }
 
     /// The autoreset mode.
@@ -193,16 +203,16 @@ impl<T: Task> VecEnv<T> {
             }
         }
         let d = self.obs_len;
-        self.pool.install(|| {
-            self.slots.par_iter_mut().zip(obs.par_chunks_mut(d)).zip(seeds.par_iter()).enumerate().try_for_each(|(i, ((slot, o), seed))| {
-                let opt = &options[if options.len() == 1 { 0 } else { i }];
-                slot.env.reset(*seed, opt)?;
-                slot.steps = 0;
-                slot.needs_reset = false;
-                observe(&slot.env.task, o);
-                Ok(())
-            })
-        })
+        let work: Vec<_> = self.slots.iter_mut().zip(obs.chunks_mut(d)).zip(seeds).enumerate().collect();
+        let results = run_parallel(self.pool.as_ref(), work, |(i, ((slot, o), seed))| {
+            let opt = &options[if options.len() == 1 { 0 } else { i }];
+            slot.env.reset(*seed, opt)?;
+            slot.steps = 0;
+            slot.needs_reset = false;
+            observe(&slot.env.task, o);
+            Ok(())
+        });
+        results.into_iter().collect()
     }
 
     /// Resets env `i` alone (seed and options as in [`Self::reset`]); writes its observation.
@@ -247,11 +257,44 @@ impl<T: Task> VecEnv<T> {
             .map(|((((obs, info), final_obs), (reward, terminated)), (truncated, (stepped, reset)))| Row { obs, info, final_obs, reward, terminated, truncated, stepped, reset })
             .collect();
         let (mode, max) = (self.mode, self.max_episode_steps);
-        let results: Result<Vec<Option<CoreError>>, CoreError> = self.pool.install(|| {
-            self.slots.par_iter_mut().zip(rows.into_par_iter()).zip(actions.par_chunks(a)).map(|((slot, row), action)| step_one(slot, action, row, mode, max)).collect()
-        });
-        Ok(results?.into_iter().enumerate().filter_map(|(i, e)| e.map(|e| (i, e))).collect())
+        let work: Vec<_> = self.slots.iter_mut().zip(rows).zip(actions.chunks(a)).collect();
+        let results = run_parallel(self.pool.as_ref(), work, |((slot, row), action)| step_one(slot, action, row, mode, max));
+        let mut errors = Vec::new();
+        for (i, r) in results.into_iter().enumerate() {
+            if let Some(e) = r? {
+                errors.push((i, e));
+            }
+        }
+        Ok(errors)
     }
+}
+
+/// Runs `f` on every item, on the calling thread and the pool's threads, which take items
+/// from one queue in order; returns the results in item order. Which thread runs an item does
+/// not change its result: items share nothing.
+fn run_parallel<W: Send, R: Send>(pool: Option<&rayon::ThreadPool>, work: Vec<W>, f: impl Fn(W) -> R + Sync) -> Vec<R> {
+    let n = work.len();
+    let queue = Mutex::new(work.into_iter().enumerate());
+    let results: Mutex<Vec<Option<R>>> = Mutex::new((0..n).map(|_| None).collect());
+    let drain = || loop {
+        // The lock is held only to take the next item, never while working.
+        let next = queue.lock().map(|mut q| q.next()).unwrap_or(None);
+        let Some((i, item)) = next else { break };
+        let r = f(item);
+        if let Ok(mut out) = results.lock() {
+            out[i] = Some(r);
+        }
+    };
+    match pool {
+        Some(p) => p.in_place_scope(|s| {
+            for _ in 0..p.current_num_threads() {
+                s.spawn(|_| drain());
+            }
+            drain();
+        }),
+        None => drain(),
+    }
+    results.into_inner().unwrap_or_default().into_iter().flatten().collect()
 }
 
 fn step_one<T: Task>(slot: &mut Slot<T>, action: &[f64], row: Row<'_>, mode: AutoresetMode, max: u64) -> Result<Option<CoreError>, CoreError> {
@@ -289,4 +332,40 @@ fn step_one<T: Task>(slot: &mut Slot<T>, action: &[f64], row: Row<'_>, mode: Aut
         }
     }
     Ok(t.error)
+}
+
+/// What a snapshot of a vector env holds: each env's snapshot with its episode clock.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct VecSnapshot {
+    envs: Vec<(Vec<u8>, u64, bool)>,
+    threads: usize,
+    mode: AutoresetMode,
+    max_episode_steps: u64,
+}
+
+impl<T: SaveTask> VecEnv<T> {
+    /// Every env (state, seed stream, episode clock) and the settings as snapshot bytes.
+    pub fn to_snapshot_bytes(&self) -> Result<Vec<u8>, CoreError> {
+        let envs = self.slots.iter().map(|s| Ok((s.env.to_snapshot_bytes()?, s.steps, s.needs_reset))).collect::<Result<_, CoreError>>()?;
+        crate::snapshot::to_bytes("VecEnv", &VecSnapshot { envs, threads: self.threads, mode: self.mode, max_episode_steps: self.max_episode_steps })
+    }
+
+    /// A vector env from [`Self::to_snapshot_bytes`]; it continues bit-identically.
+    pub fn from_snapshot_bytes(bytes: &[u8]) -> Result<Self, CoreError> {
+        let s: VecSnapshot = crate::snapshot::from_bytes("VecEnv", bytes)?;
+        let mut envs = Vec::with_capacity(s.envs.len());
+        let mut clocks = Vec::with_capacity(s.envs.len());
+        for (b, steps, needs_reset) in &s.envs {
+            envs.push(Episodic::<T>::from_snapshot_bytes(b)?);
+            clocks.push((*steps, *needs_reset));
+        }
+        let tasks: Vec<T> = envs.iter().map(|e| e.task.clone()).collect();
+        let mut v = Self::from_tasks(tasks, s.threads, s.mode, s.max_episode_steps)?;
+        for ((slot, env), (steps, needs_reset)) in v.slots.iter_mut().zip(envs).zip(clocks) {
+            slot.env = env;
+            slot.steps = steps;
+            slot.needs_reset = needs_reset;
+        }
+        Ok(v)
+    }
 }
