@@ -6,4 +6,5 @@ cargo clippy --workspace --all-targets --locked -- -D warnings
 cargo test --workspace --release --locked
 . scripts/env.sh test
 "$PY" -m mypy.stubtest tendon_env._core   # the hand-written stubs match the built module
+"$PY" bench/soak.py   # 10⁶ env steps; fails on memory growth after warm-up
 "$PY" -m pytest

@@ -32,6 +32,7 @@ from gymnasium.vector.utils import batch_space
 from . import _core
 from ._convert import plain
 from ._validation import check_choice, check_number
+from .envs.pinch import spaces_of
 from .errors import ConfigError
 
 ENV_ID = "tendon_env/Pinch-v1"
@@ -77,11 +78,8 @@ class PinchVectorEnv(VectorEnv):
         self.max_episode_steps = int(max_episode_steps)
         self.render_mode = render_mode
         self.config: dict[str, Any] = self._venv.config()
-        fields = self._venv.observation_fields()
-        self.observation_layout: dict[str, slice] = {f["name"]: slice(f["start"], f["stop"]) for f in fields}
-        lo = np.concatenate([np.full(f["stop"] - f["start"], f["low"]) for f in fields]).astype(np.float32)
-        hi = np.concatenate([np.full(f["stop"] - f["start"], f["high"]) for f in fields]).astype(np.float32)
-        self.single_observation_space = spaces.Box(lo, hi, dtype=np.float32)
+        self.observation_layout: dict[str, slice]
+        self.observation_layout, self.single_observation_space = spaces_of(self._venv.observation_fields())
         self.single_action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
         self.observation_space = batch_space(self.single_observation_space, n)
         self.action_space = batch_space(self.single_action_space, n)
@@ -158,12 +156,15 @@ class PinchVectorEnv(VectorEnv):
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             for i in np.flatnonzero(reset):
                 infos = self._add_info(infos, self._venv.reset_info(int(i)), int(i))
-        if stepped.any():
+        # Rows with a step info: every stepped env, but in same-step mode not the finished ones
+        # (their step info only lives in final_info, as in Gymnasium).
+        has_info = stepped & ~reset if self.autoreset_mode == AutoresetMode.SAME_STEP else stepped
+        if has_info.any():
             for k, (name, kind) in enumerate(self._info_fields):
                 if name not in infos:  # a reset info may already hold this key for other rows
                     infos[name], infos[f"_{name}"] = np.zeros(n, dtype=_DTYPES[kind]), np.zeros(n, dtype=bool)
-                infos[name][stepped] = self._infos[stepped, k]
-                infos[f"_{name}"][stepped] = True
+                infos[name][has_info] = self._infos[has_info, k]
+                infos[f"_{name}"][has_info] = True
         if errors:
             err = np.full(n, None, dtype=object)
             mask = np.zeros(n, dtype=bool)
@@ -174,9 +175,6 @@ class PinchVectorEnv(VectorEnv):
             for i in np.flatnonzero(reset):
                 i = int(i)
                 final_info = {name: _PY[kind](self._infos[i, k]) for k, (name, kind) in enumerate(self._info_fields)}
-                for name, _ in self._info_fields:  # as in Gymnasium: the step info only lives in final_info
-                    infos[name][i] = 0
-                    infos[f"_{name}"][i] = False
                 infos = self._add_info(infos, {"final_obs": self._final[i].copy(), "final_info": final_info}, i)
                 infos = self._add_info(infos, self._venv.reset_info(i), i)
         return obs, self._rewards.copy(), self._terminated.copy(), self._truncated.copy(), infos

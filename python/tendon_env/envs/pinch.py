@@ -21,7 +21,7 @@ from .._convert import plain
 from .._validation import check_choice, check_number
 from ..errors import ConfigError
 
-__all__ = ["PinchEnv", "nominal_conditions", "default_config", "observation_table"]
+__all__ = ["PinchEnv", "nominal_conditions", "default_config", "observation_table", "spaces_of"]
 
 
 def default_config() -> dict[str, Any]:
@@ -42,6 +42,15 @@ def nominal_conditions(sim_params: dict[str, Any] | None = None) -> dict[str, tu
         "object_offset_range_m": (0.0, 0.0),
         "tendon_stiffness_scale_range": (1.0, 1.0),
     }
+
+
+def spaces_of(fields: list[dict[str, Any]]) -> tuple[dict[str, slice], spaces.Box]:
+    """The observation layout (name → slice) and the float32 observation Box of the Rust
+    layout's fields (``observation_fields()``)."""
+    layout = {f["name"]: slice(f["start"], f["stop"]) for f in fields}
+    lo = np.concatenate([np.full(f["stop"] - f["start"], f["low"]) for f in fields]).astype(np.float32)
+    hi = np.concatenate([np.full(f["stop"] - f["start"], f["high"]) for f in fields]).astype(np.float32)
+    return layout, spaces.Box(lo, hi, dtype=np.float32)
 
 
 def _bound(v: float) -> str:
@@ -162,12 +171,9 @@ class PinchEnv(gym.Env):
         self._env = _core.Pinch(plain(task_kwargs), plain(sim_params))
         #: The full task configuration (every keyword argument, defaults filled in).
         self.config: dict[str, Any] = self._env.config()
-        fields = self._env.observation_fields()
         #: Name → slice of each observation field (from the Rust layout).
-        self.observation_layout: dict[str, slice] = {f["name"]: slice(f["start"], f["stop"]) for f in fields}
-        lo = np.concatenate([np.full(f["stop"] - f["start"], f["low"]) for f in fields]).astype(np.float32)
-        hi = np.concatenate([np.full(f["stop"] - f["start"], f["high"]) for f in fields]).astype(np.float32)
-        self.observation_space = spaces.Box(lo, hi, dtype=np.float32)
+        self.observation_layout: dict[str, slice]
+        self.observation_layout, self.observation_space = spaces_of(self._env.observation_fields())
         self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
         self.metadata = {**type(self).metadata, "render_fps": round(1.0 / self._env.dt_s)}
 
