@@ -424,10 +424,16 @@ impl Sim {
     /// The whole state as versioned bytes ([`crate::snapshot`]); a diverged sim refuses (it
     /// must be reset first).
     pub fn to_snapshot_bytes(&self) -> Result<Vec<u8>, CoreError> {
-        if let Some(e) = &self.failed {
-            return Err(CoreError::InvalidParameter { field: "snapshot".into(), value: e.to_string(), reason: "a diverged simulation cannot be saved; reset it first".into() });
-        }
+        self.check_saveable()?;
         crate::snapshot::to_bytes("Sim", self)
+    }
+
+    /// Refuses to save a diverged sim: its state is invalid until a reset.
+    pub fn check_saveable(&self) -> Result<(), CoreError> {
+        match &self.failed {
+            Some(e) => Err(CoreError::InvalidParameter { field: "snapshot".into(), value: e.to_string(), reason: "a diverged simulation cannot be saved; reset it first".into() }),
+            None => Ok(()),
+        }
     }
 
     /// A sim from [`Self::to_snapshot_bytes`]; it continues bit-identically.

@@ -164,7 +164,7 @@ impl Pinch {
     /// The whole state as versioned bytes (see [`crate::snapshot`]); with `seeds`, the
     /// episode stream of an [`Episodic`] env. A diverged sim refuses (reset it first).
     pub fn to_snapshot_bytes(&self, seeds: Option<&ChaCha8Rng>) -> Result<Vec<u8>, CoreError> {
-        self.sim.to_snapshot_bytes()?; // refuses a diverged sim with a clear error
+        self.sim.check_saveable()?;
         let snap = PinchSnapshot { config: self.config.clone(), sim: self.sim.clone(), episode: self.episode, state: self.state, last: self.last.clone(), seeds: seeds.cloned() };
         crate::snapshot::to_bytes("Pinch", &snap)
     }
