@@ -100,6 +100,17 @@ struct PinchSnapshot {
     seeds: Option<ChaCha8Rng>,
 }
 
+/// [`PinchSnapshot`] by reference, for saving (the same serialised shape).
+#[derive(Serialize)]
+struct PinchSnapshotRef<'a> {
+    config: &'a PinchConfig,
+    sim: &'a Sim,
+    episode: &'a PinchEpisode,
+    state: &'a State,
+    last: &'a Readouts,
+    seeds: Option<&'a ChaCha8Rng>,
+}
+
 /// The pinch task on one rapier finger.
 #[derive(Clone)]
 pub struct Pinch {
@@ -165,7 +176,8 @@ impl Pinch {
     /// episode stream of an [`Episodic`] env. A diverged sim refuses (reset it first).
     pub fn to_snapshot_bytes(&self, seeds: Option<&ChaCha8Rng>) -> Result<Vec<u8>, CoreError> {
         self.sim.check_saveable()?;
-        let snap = PinchSnapshot { config: self.config.clone(), sim: self.sim.clone(), episode: self.episode, state: self.state, last: self.last.clone(), seeds: seeds.cloned() };
+        // Borrowed, so that saving copies nothing before serialising.
+        let snap = PinchSnapshotRef { config: &self.config, sim: &self.sim, episode: &self.episode, state: &self.state, last: &self.last, seeds };
         crate::snapshot::to_bytes("Pinch", &snap)
     }
 
