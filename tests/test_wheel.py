@@ -1,5 +1,7 @@
 """The wheel in dist/ (scripts/build_wheel.sh; the test command builds it) installs into a fresh
-virtualenv without a Rust toolchain on the path and runs the README's quickstart there."""
+virtualenv without a Rust toolchain on the path and runs the README's quickstart there. That
+virtualenv gets the newest gymnasium the package allows (1.4), while the test environment has the
+1.2.2 that RLlib pins: Gymnasium's env checker and the vector entry point run on both."""
 
 from __future__ import annotations
 
@@ -44,3 +46,13 @@ def test_the_wheel_installs_without_rust_and_runs_the_quickstart(tmp_path) -> No
     done = subprocess.run([str(venv / "bin" / "python"), str(script)], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
     assert "reward_force" in done.stdout, done.stdout
+    check = ("import gymnasium as gym, tendon_env\n"
+             "from gymnasium.utils.env_checker import check_env\n"
+             "check_env(gym.make('tendon_env/Pinch-v1').unwrapped)\n"
+             "v = gym.make_vec('tendon_env/Pinch-v1', num_envs=3, vectorization_mode='vector_entry_point')\n"
+             "v.reset(seed=0)\n"
+             "assert v.step(v.action_space.sample())[0].shape == (3, *v.single_observation_space.shape)\n"
+             "print(gym.__version__)\n")
+    done = subprocess.run([str(venv / "bin" / "python"), "-c", check], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert done.stdout.strip().startswith("1.4."), done.stdout

@@ -1,22 +1,30 @@
 """Evaluate pinch policies on one held-out set of seeded, randomised Pinch-v1 episodes and write
 a report with plots and an animation.
 
-    python training/benchmark.py --policy scripted --policy runs/ppo/best --episodes 200 --out results
+    python training/benchmark.py --policy scripted --policy runs/ppo/best --episodes 200 --out results [--ray [auto|ADDRESS]]
 
-A policy is ``scripted`` (tendon_env.scripted.ScriptedPinch) or a training output directory
-holding ``model.zip``, ``vecnormalize.pkl`` and ``config.yaml`` (training/train.py). Episode
+A policy is ``scripted`` (tendon_env.scripted.ScriptedPinch), a training output directory
+holding ``model.zip``, ``vecnormalize.pkl`` and ``config.yaml`` (training/train.py), or an RLlib
+policy exported by training/train_rllib.py (its ``best/`` or ``policy/``). Episode
 seeds start at ``--seed`` (default 900000), disjoint from training (``seed`` + env index) and
 evaluation (100000 + i) seeds. Each policy runs the set twice: with Pinch-v1's default
 randomisation and under nominal conditions (``tendon_env.nominal_conditions()``: randomisation off).
 Writes ``OUT/benchmark.md``, ``OUT/success_vs_target.png``, ``OUT/success_vs_size.png``,
 ``OUT/traces.png`` and ``OUT/pinch.gif``; the same arguments give the same report.
+
+``--ray`` runs the episodes as Ray tasks (``pip install ".[ray]"``), ``--shard-size`` episodes
+each, on Ray started in this process, on this machine's cluster (``auto``) or on the cluster at
+``HOST:PORT``; the policy files travel with the tasks, so nodes need no shared filesystem. The
+report is byte-identical to the local run: every episode depends only on its seed.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
-from dataclasses import dataclass, field
+import sys
+import time
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -47,32 +55,45 @@ class Episode:
 
 
 class Policy:
-    """A named policy acting on raw Pinch-v1 observations of N envs."""
+    """A named policy acting on raw Pinch-v1 observations of N envs.
 
-    def __init__(self, spec: str) -> None:
+    ``spec`` is ``scripted``, an SB3 training output (``train.py --out`` or its ``best/``) or an
+    RLlib export (``train_rllib.py``'s ``best/`` or ``policy/``). The name in the report comes
+    from ``spec``; the files are read from ``root`` (default ``spec``: a Ray task passes the
+    copy it unpacked)."""
+
+    def __init__(self, spec: str, root: Path | None = None) -> None:
         self.spec = spec
         if spec == "scripted":
             self.name, self._scripted, self._model = "scripted", ScriptedPinch(), None
+            return
+        run = Path(spec)
+        root = run if root is None else root
+        name = run.resolve().parent.name if run.name in ("best", "policy") else run.name
+        self._scripted, self._norm = None, None
+        from tendon_env import rllib
+
+        if rllib.is_exported(root):
+            self._model, self.name = rllib.RLlibPolicy(root), f"rllib:{name}"
             return
         import pickle
 
         from stable_baselines3 import PPO, SAC
 
-        run = Path(spec)
-        missing = [f for f in ("model.zip", "vecnormalize.pkl", "config.yaml") if not (run / f).is_file()]
+        missing = [f for f in ("model.zip", "vecnormalize.pkl", "config.yaml") if not (root / f).is_file()]
         if missing:
-            raise SystemExit(f"--policy {spec}: not a training output directory (missing {', '.join(missing)}); give 'scripted' or a train.py --out (or its best/)")
-        algo = "sac" if "algo: sac" in (run / "config.yaml").read_text() else "ppo"
-        self._model = (SAC if algo == "sac" else PPO).load(run / "model.zip", device="cpu")
-        with open(run / "vecnormalize.pkl", "rb") as f:
+            raise SystemExit(f"--policy {spec}: not a training output directory (missing {', '.join(missing)}); give 'scripted', "
+                             "a train.py --out (or its best/) or a train_rllib.py export (its best/ or policy/)")
+        algo = "sac" if "algo: sac" in (root / "config.yaml").read_text() else "ppo"
+        self._model = (SAC if algo == "sac" else PPO).load(root / "model.zip", device="cpu")
+        with open(root / "vecnormalize.pkl", "rb") as f:
             self._norm = pickle.load(f)
-        name = run.resolve().parent.name if run.name == "best" else run.name
-        self.name, self._scripted = f"{algo}:{name}", None
+        self.name = f"{algo}:{name}"
 
     def act(self, obs: np.ndarray, state: Any, starts: np.ndarray) -> tuple[np.ndarray, Any]:
         if self._scripted is not None:
             return self._scripted.predict(obs, state, starts)
-        action, _ = self._model.predict(self._norm.normalize_obs(obs), deterministic=True)
+        action, _ = self._model.predict(obs if self._norm is None else self._norm.normalize_obs(obs), deterministic=True)
         return action, None
 
 
@@ -123,6 +144,68 @@ def run_policy(policy: Policy, seeds: list[int], n_envs: int, progress: Any, env
                 else:
                     active[i] = False
     return sorted(episodes, key=lambda e: e.seed)
+
+
+class _NoProgress:
+    def update(self, n: int) -> None:
+        pass
+
+
+def pack(spec: str) -> dict[str, bytes] | None:
+    """The files a policy loads from (a Ray task on another node cannot read ours), or None."""
+    if spec == "scripted":
+        return None
+    from tendon_env import rllib
+
+    root = Path(spec)
+    files = [f for f in root.rglob("*") if f.is_file()] if rllib.is_exported(root) else [root / n for n in ("model.zip", "vecnormalize.pkl", "config.yaml")]
+    return {str(f.relative_to(root)): f.read_bytes() for f in sorted(files)}
+
+
+def run_shard(spec: str, files: dict[str, bytes] | None, seeds: list[int], n_envs: int, env_kwargs: dict[str, Any]) -> list[dict[str, Any]]:
+    """One Ray task: ``run_policy`` on a shard of the seeds, with the policy unpacked from
+    ``files``; returns the episodes as dicts."""
+    import tempfile
+
+    import torch
+
+    torch.set_num_threads(1)  # as the local run: the same floating-point sums
+    with tempfile.TemporaryDirectory() as tmp:
+        root = None
+        if files is not None:
+            root = Path(tmp)
+            for rel, data in files.items():
+                (root / rel).parent.mkdir(parents=True, exist_ok=True)
+                (root / rel).write_bytes(data)
+        policy = Policy(spec, root)
+        return [asdict(e) for e in run_policy(policy, seeds, n_envs, _NoProgress(), env_kwargs)]
+
+
+def run_on_ray(address: str | None, policies: list[Policy], sets: dict[str, dict[str, Any]], seeds: list[int], n_envs: int, shard_size: int,
+               bar: Any) -> dict[str, dict[str, list[Episode]]]:
+    """Every (condition set, policy) pair's seeds in shards of ``shard_size``, one Ray task each
+    (retried by Ray if its worker dies); the same episodes as the local run, whatever the shards."""
+    from ray_cluster import connect
+
+    ray = connect(address)
+    if __name__ != "__main__":  # imported (not run as a script): ship this module's code by value
+        ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    task = ray.remote(num_cpus=1, max_retries=3)(run_shard)
+    pending: dict[Any, tuple[str, str]] = {}
+    for cond, kwargs in sets.items():
+        for pol in policies:
+            files = ray.put(pack(pol.spec))
+            for k in range(0, len(seeds), shard_size):
+                shard = seeds[k:k + shard_size]
+                pending[task.remote(pol.spec, files, shard, min(n_envs, len(shard)), kwargs)] = (cond, pol.name)
+    collected: dict[tuple[str, str], list[Episode]] = {key: [] for key in pending.values()}
+    while pending:
+        done, _ = ray.wait(list(pending), num_returns=1)
+        for ref in done:
+            eps = [Episode(**d) for d in ray.get(ref)]
+            collected[pending.pop(ref)].extend(eps)
+            bar.update(len(eps))
+    return {cond: {pol.name: sorted(collected[(cond, pol.name)], key=lambda e: e.seed) for pol in policies} for cond in sets}
 
 
 def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -260,9 +343,16 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--seed", type=int, default=900_000, help="first episode seed (default 900000)")
     p.add_argument("--n-envs", type=int, default=8, help="native vector envs per policy (results do not depend on it)")
     p.add_argument("--out", type=Path, default=Path("results"))
+    p.add_argument("--ray", nargs="?", const="", default=None, metavar="auto|ADDRESS",
+                   help="run the episodes as Ray tasks: alone, on Ray started here; 'auto', on this machine's cluster; HOST:PORT, on that cluster's head")
+    p.add_argument("--shard-size", type=int, default=25, help="episodes per Ray task (default 25; the report does not depend on it)")
     a = p.parse_args(argv)
     if a.episodes < 1:
         p.error("--episodes must be at least 1")
+    if a.n_envs < 1:
+        p.error("--n-envs must be at least 1")
+    if a.shard_size < 1:
+        p.error("--shard-size must be at least 1")
     import torch
     from tqdm import tqdm
 
@@ -272,10 +362,17 @@ def main(argv: list[str] | None = None) -> None:
     seeds = list(range(a.seed, a.seed + a.episodes))
     sets = {"randomised": {}, "nominal": tendon_env.nominal_conditions()}
     results: dict[str, dict[str, list[Episode]]] = {k: {} for k in sets}
-    with tqdm(total=len(sets) * len(policies) * a.episodes, desc="episodes") as bar:
-        for cond, kwargs in sets.items():
-            for pol in policies:
-                results[cond][pol.name] = run_policy(pol, seeds, a.n_envs, bar, kwargs)
+    total = len(sets) * len(policies) * a.episodes
+    t0 = time.perf_counter()
+    with tqdm(total=total, desc="episodes") as bar:
+        if a.ray is not None:
+            results = run_on_ray(a.ray or None, policies, sets, seeds, a.n_envs, a.shard_size, bar)
+        else:
+            for cond, kwargs in sets.items():
+                for pol in policies:
+                    results[cond][pol.name] = run_policy(pol, seeds, a.n_envs, bar, kwargs)
+    wall = time.perf_counter() - t0
+    print(f"{total} episodes in {wall:.1f} s ({total / wall:.2f} episodes/s)", file=sys.stderr)
     rows = {cond: {name: metrics(eps) for name, eps in res.items()} for cond, res in results.items()}
     plots(results["randomised"], a.out)
     animation(policies, seeds[0], a.out)

@@ -22,6 +22,7 @@ import csv
 import shutil
 import time
 from pathlib import Path
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -37,12 +38,24 @@ ALGOS = {"ppo": PPO, "sac": SAC}
 KEYS = {"algo", "seed", "n_envs", "num_threads", "total_timesteps", "env_kwargs", "normalize", "hyperparams", "eval", "checkpoint_every_steps", "torch_threads"}
 
 
+Report = Callable[[int, float, float], None]
 EVAL_FIELDS = ["timesteps", "wall_s", "mean_return", "success_rate"]
 
 
 def score(success: float, mean_return: float) -> float:
     """How evaluations rank for ``best/``: success first, the mean return breaks ties."""
     return success + 1e-3 * mean_return
+
+
+def log_eval(out: Path, timesteps: int, wall_s: float, mean_return: float, success: float) -> None:
+    """Appends one evaluation to ``out/eval.csv`` (header on the first)."""
+    csv_path = out / "eval.csv"
+    new = not csv_path.exists()
+    with csv_path.open("a", newline="") as f:
+        w = csv.writer(f)
+        if new:
+            w.writerow(EVAL_FIELDS)
+        w.writerow([timesteps, round(wall_s, 1), round(mean_return, 3), round(success, 4)])
 
 
 def load_config(path: Path) -> dict[str, Any]:
@@ -84,11 +97,11 @@ def evaluate(model: Any, env: VecNormalize, episodes: int, seed: int) -> tuple[f
 class FixedSeedEval(BaseCallback):
     """Evaluates on the same seed set every ``every`` steps; saves the best model; logs eval.csv."""
 
-    def __init__(self, eval_env: VecNormalize, out: Path, every: int, episodes: int, seed: int, start_time: float, best: float = -np.inf) -> None:
+    def __init__(self, eval_env: VecNormalize, out: Path, every: int, episodes: int, seed: int, start_time: float, best: float = -np.inf,
+                 report: Report | None = None) -> None:
         super().__init__()
-        self.eval_env, self.out, self.every, self.episodes, self.seed = eval_env, out, every, episodes, seed
+        self.eval_env, self.out, self.every, self.episodes, self.seed, self.report = eval_env, out, every, episodes, seed, report
         self.next_at, self.best, self.start_time = every, best, start_time
-        self.csv = out / "eval.csv"
 
     def _on_training_start(self) -> None:
         self.next_at = (self.num_timesteps // self.every + 1) * self.every  # also after --resume
@@ -100,15 +113,11 @@ class FixedSeedEval(BaseCallback):
         train_env = self.model.get_env()
         self.eval_env.obs_rms = train_env.obs_rms  # same normalisation as training
         mean, success = evaluate(self.model, self.eval_env, self.episodes, self.seed)
-        wall = time.time() - self.start_time
-        new = not self.csv.exists()
-        with self.csv.open("a", newline="") as f:
-            w = csv.writer(f)
-            if new:
-                w.writerow(EVAL_FIELDS)
-            w.writerow([self.num_timesteps, round(wall, 1), round(mean, 3), round(success, 4)])
+        log_eval(self.out, self.num_timesteps, time.time() - self.start_time, mean, success)
         self.logger.record("eval/mean_return", mean)
         self.logger.record("eval/success_rate", success)
+        if self.report is not None:
+            self.report(self.num_timesteps, success, mean)
         if score(success, mean) > self.best:
             self.best = score(success, mean)
             (self.out / "best").mkdir(exist_ok=True)
@@ -154,6 +163,63 @@ def make_env(cfg: dict[str, Any], n_envs: int) -> VecMonitor:
     return VecMonitor(TendonVecEnv(n_envs, num_threads=cfg.get("num_threads", 0), **cfg.get("env_kwargs", {})))
 
 
+def resume_eval_log(out: Path, timesteps: int) -> tuple[float, float]:
+    """Cuts ``out/eval.csv`` back to the evaluations up to ``timesteps`` (the checkpoint resumed
+    from); returns the wall time reached there and the best score so far."""
+    if not (out / "eval.csv").exists():
+        return 0.0, -np.inf
+    with (out / "eval.csv").open() as f:
+        rows = [r for r in csv.DictReader(f) if int(r["timesteps"]) <= timesteps]
+    with (out / "eval.csv").open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=EVAL_FIELDS)
+        w.writeheader()
+        w.writerows(rows)
+    wall = float(rows[-1]["wall_s"]) if rows else 0.0
+    return wall, max((score(float(r["success_rate"]), float(r["mean_return"])) for r in rows), default=-np.inf)
+
+
+def train(cfg: dict[str, Any], out: Path, resume: bool = False, report: Report | None = None, progress_bar: bool = True) -> Any:
+    """Trains ``cfg`` (a loaded config) into ``out`` (see the module docstring) and returns the
+    model. ``report(timesteps, success_rate, mean_return)`` is called after every evaluation
+    (``training/sweep.py`` passes Ray Tune's)."""
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
+    algo = ALGOS[cfg["algo"]]
+    torch.set_num_threads(int(cfg.get("torch_threads", 1)))
+    norm = cfg.get("normalize", {})
+    ckpts = sorted((out / "checkpoints").glob("model_*_steps.zip"), key=lambda f: int(f.stem.split("_")[1]))
+    env = make_env(cfg, cfg["n_envs"])
+    if resume and ckpts:
+        last = ckpts[-1]
+        steps = last.stem.split("_")[1]
+        env = VecNormalize.load(str(out / "checkpoints" / f"model_vecnormalize_{steps}_steps.pkl"), env)
+        model = algo.load(last, env=env, device="cpu", tensorboard_log=str(out / "tb"))
+        print(f"resuming from {last} ({steps} steps)")
+    else:
+        env = VecNormalize(env, **norm)
+        env.seed(cfg["seed"])
+        model = algo("MlpPolicy", env, seed=cfg["seed"], device="cpu", tensorboard_log=str(out / "tb"), verbose=0, **cfg.get("hyperparams", {}))
+    ev = cfg.get("eval", {})
+    eval_env = VecNormalize(make_env(cfg, min(16, ev.get("episodes", 32))), training=False, norm_reward=False, clip_obs=norm.get("clip_obs", 10.0))
+    # On resume, keep the evaluations up to the checkpoint; the wall time continues from the last one.
+    wall0, best = resume_eval_log(out, model.num_timesteps) if resume else (0.0, -np.inf)
+    start = time.time() - wall0
+    callbacks = CallbackList([
+        FixedSeedEval(eval_env, out, ev.get("every_steps", 100_000), ev.get("episodes", 32), ev.get("seed", 100_000), start, best, report),
+        CheckpointCallback(save_freq=max(1, cfg.get("checkpoint_every_steps", 200_000) // cfg["n_envs"]), save_path=str(out / "checkpoints"), name_prefix="model", save_vecnormalize=True),
+    ])
+    remaining = max(0, cfg["total_timesteps"] - model.num_timesteps)
+    model.learn(total_timesteps=remaining, callback=callbacks, progress_bar=progress_bar, reset_num_timesteps=not resume, tb_log_name=cfg["algo"])
+    wall = time.time() - start
+    model.save(out / "model.zip")
+    env.save(str(out / "vecnormalize.pkl"))
+    plot_curve(out)
+    print(f"trained {model.num_timesteps} steps in {wall:.0f} s ({model.num_timesteps / max(wall, 1e-9):.0f} steps/s); outputs in {out}")
+    if not (out / "best").exists():
+        shutil.copytree(out, out / "best", ignore=shutil.ignore_patterns("best", "checkpoints", "tb"))
+    return model
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("config", type=Path)
@@ -164,51 +230,7 @@ def main(argv: list[str] | None = None) -> None:
     cfg = load_config(a.config)
     if a.total_timesteps is not None:
         cfg["total_timesteps"] = a.total_timesteps
-    a.out.mkdir(parents=True, exist_ok=True)
-    (a.out / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
-    algo = ALGOS[cfg["algo"]]
-    torch.set_num_threads(int(cfg.get("torch_threads", 1)))
-    norm = cfg.get("normalize", {})
-    ckpts = sorted((a.out / "checkpoints").glob("model_*_steps.zip"), key=lambda f: int(f.stem.split("_")[1]))
-    env = make_env(cfg, cfg["n_envs"])
-    if a.resume and ckpts:
-        last = ckpts[-1]
-        steps = last.stem.split("_")[1]
-        env = VecNormalize.load(str(a.out / "checkpoints" / f"model_vecnormalize_{steps}_steps.pkl"), env)
-        model = algo.load(last, env=env, device="cpu", tensorboard_log=str(a.out / "tb"))
-        print(f"resuming from {last} ({steps} steps)")
-    else:
-        env = VecNormalize(env, **norm)
-        env.seed(cfg["seed"])
-        model = algo("MlpPolicy", env, seed=cfg["seed"], device="cpu", tensorboard_log=str(a.out / "tb"), verbose=0, **cfg.get("hyperparams", {}))
-    ev = cfg.get("eval", {})
-    eval_env = VecNormalize(make_env(cfg, min(16, ev.get("episodes", 32))), training=False, norm_reward=False, clip_obs=norm.get("clip_obs", 10.0))
-    start = time.time()
-    if a.resume and (a.out / "eval.csv").exists():
-        # Keep the evaluations up to the checkpoint; the wall time continues from the last one.
-        with (a.out / "eval.csv").open() as f:
-            rows = [r for r in csv.DictReader(f) if int(r["timesteps"]) <= model.num_timesteps]
-        with (a.out / "eval.csv").open("w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=EVAL_FIELDS)
-            w.writeheader()
-            w.writerows(rows)
-        start -= float(rows[-1]["wall_s"]) if rows else 0.0
-        best = max((score(float(r["success_rate"]), float(r["mean_return"])) for r in rows), default=-np.inf)
-    else:
-        best = -np.inf
-    callbacks = CallbackList([
-        FixedSeedEval(eval_env, a.out, ev.get("every_steps", 100_000), ev.get("episodes", 32), ev.get("seed", 100_000), start, best),
-        CheckpointCallback(save_freq=max(1, cfg.get("checkpoint_every_steps", 200_000) // cfg["n_envs"]), save_path=str(a.out / "checkpoints"), name_prefix="model", save_vecnormalize=True),
-    ])
-    remaining = max(0, cfg["total_timesteps"] - model.num_timesteps)
-    model.learn(total_timesteps=remaining, callback=callbacks, progress_bar=True, reset_num_timesteps=not a.resume, tb_log_name=cfg["algo"])
-    wall = time.time() - start
-    model.save(a.out / "model.zip")
-    env.save(str(a.out / "vecnormalize.pkl"))
-    plot_curve(a.out)
-    print(f"trained {model.num_timesteps} steps in {wall:.0f} s ({model.num_timesteps / max(wall, 1e-9):.0f} steps/s); outputs in {a.out}")
-    if not (a.out / "best").exists():
-        shutil.copytree(a.out, a.out / "best", ignore=shutil.ignore_patterns("best", "checkpoints", "tb"))
+    train(cfg, a.out, resume=a.resume)
 
 
 if __name__ == "__main__":

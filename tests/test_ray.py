@@ -1,0 +1,234 @@
+"""Ray: the distributed benchmark equals the local run byte for byte (one node, a two-node local
+cluster, and after a worker running a shard is killed), RLlib PPO trains, checkpoints, resumes and
+exports a policy benchmark.py loads, a Tune sweep writes its table and a loadable best config, and
+an unreachable address fails fast.
+
+The cluster is started by the fixture on this machine only (``ray start --head`` and one
+``ray start --address`` worker node, 1 CPU each, bound to 127.0.0.1, its own auth token) and
+stopped at teardown even when a test fails.
+"""
+
+from __future__ import annotations
+
+import filecmp
+import os
+import secrets
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import psutil
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+RAY = str(Path(sys.executable).with_name("ray"))
+TRAINING = ROOT / "training"
+POLICY = str(ROOT / "training" / "policies" / "ppo_pinch")
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@dataclass
+class Cluster:
+    address: str
+    env: dict[str, str]
+    nodes: list[subprocess.Popen]
+
+    def shard_workers(self) -> list[psutil.Process]:
+        """This cluster's worker processes running a benchmark shard right now."""
+        found = []
+        for node in self.nodes:
+            for p in psutil.Process(node.pid).children(recursive=True):
+                try:
+                    if " ".join(p.cmdline()).startswith("ray::run_shard"):
+                        found.append(p)
+                except psutil.Error:
+                    pass
+        return found
+
+
+def wait_nodes(env: dict[str, str], address: str, n: int, timeout_s: float = 90) -> None:
+    probe = f"import ray; ray.init(address={address!r}, log_to_driver=False); print(sum(x['Alive'] for x in ray.nodes()))"
+    deadline = time.time() + timeout_s
+    while time.time() < deadline:
+        r = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True, timeout=60)
+        if r.returncode == 0 and r.stdout.strip().splitlines()[-1:] == [str(n)]:
+            return
+        time.sleep(1)
+    raise RuntimeError(f"the Ray cluster at {address} did not reach {n} nodes: {r.stdout[-500:]} {r.stderr[-2000:]}")
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    """A two-node Ray cluster on 127.0.0.1 (1 CPU per node)."""
+    port = free_port()
+    address = f"127.0.0.1:{port}"
+    # Ray ≥ 2.61 clusters authenticate with a token: a fresh one for this cluster and its drivers.
+    env = os.environ | {"RAY_AUTH_TOKEN": secrets.token_hex(32), "RAY_USAGE_STATS_ENABLED": "0"}
+    common = ["--block", "--num-cpus", "1", "--node-ip-address", "127.0.0.1", "--disable-usage-stats"]
+    logs = tmp_path_factory.mktemp("ray_logs")
+    nodes: list[subprocess.Popen] = []
+    try:
+        with open(logs / "head.log", "w") as log:
+            nodes.append(subprocess.Popen([RAY, "start", "--head", "--port", str(port), "--include-dashboard", "false", *common], env=env, stdout=log,
+                                          stderr=subprocess.STDOUT, start_new_session=True))
+        wait_nodes(env, address, 1)
+        with open(logs / "worker.log", "w") as log:
+            nodes.append(subprocess.Popen([RAY, "start", "--address", address, *common], env=env, stdout=log, stderr=subprocess.STDOUT,
+                                          start_new_session=True))
+        wait_nodes(env, address, 2)
+        yield Cluster(address, env, nodes)
+    finally:
+        for node in reversed(nodes):  # `ray start --block` stops its node's processes on SIGTERM
+            node.send_signal(signal.SIGTERM)
+        for node in reversed(nodes):
+            try:
+                node.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                os.killpg(node.pid, signal.SIGKILL)
+                node.wait()
+
+
+def bench_cmd(out: Path, *extra: str, policies: tuple[str, ...] = ("scripted",)) -> list[str]:
+    pol = [x for p in policies for x in ("--policy", p)]
+    return [sys.executable, str(TRAINING / "benchmark.py"), *pol, "--episodes", "16", "--n-envs", "4", "--out", str(out), *extra]
+
+
+def run(cmd: list[str], env: dict[str, str] | None = None, timeout: float = 300) -> subprocess.CompletedProcess:
+    r = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=timeout)
+    assert r.returncode == 0, r.stderr[-4000:]
+    return r
+
+
+def same_outputs(a: Path, b: Path) -> None:
+    names = sorted(p.name for p in a.iterdir())
+    assert names == sorted(p.name for p in b.iterdir())
+    match, mismatch, errors = filecmp.cmpfiles(a, b, names, shallow=False)
+    assert (mismatch, errors) == ([], []), f"differ: {mismatch} {errors}"
+
+
+@pytest.fixture(scope="module")
+def local_report(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("local")
+    run(bench_cmd(out, policies=("scripted", POLICY)))
+    return out
+
+
+def test_distributed_benchmark_on_one_node_equals_the_local_run(local_report, tmp_path) -> None:
+    # `--ray` alone: Ray started in the benchmark's process, one node; shards of 5 (not a divisor of 16).
+    run(bench_cmd(tmp_path, "--ray", "--shard-size", "5", policies=("scripted", POLICY)))
+    same_outputs(local_report, tmp_path)
+
+
+def test_distributed_benchmark_on_two_nodes_equals_the_local_run(cluster, local_report, tmp_path) -> None:
+    r = run(bench_cmd(tmp_path, "--ray", cluster.address, "--shard-size", "4", policies=("scripted", POLICY)), env=cluster.env)
+    same_outputs(local_report, tmp_path)
+    assert "64 episodes in" in r.stderr  # 16 × 2 sets × 2 policies, counted
+
+
+def test_distributed_benchmark_survives_a_killed_worker(cluster, local_report, tmp_path) -> None:
+    proc = subprocess.Popen(bench_cmd(tmp_path, "--ray", cluster.address, "--shard-size", "4", policies=("scripted", POLICY)), cwd=ROOT,
+                            env=cluster.env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    killed = None
+    deadline = time.time() + 120
+    while killed is None and proc.poll() is None and time.time() < deadline:
+        workers = cluster.shard_workers()
+        if workers:
+            killed = workers[0].pid
+            os.kill(killed, signal.SIGKILL)
+        time.sleep(0.02)
+    _, err = proc.communicate(timeout=300)
+    assert killed is not None, "no worker was seen running a shard"
+    assert proc.returncode == 0, err[-4000:]
+    same_outputs(local_report, tmp_path)
+
+
+def test_unreachable_address_fails_fast_with_a_clear_error(tmp_path) -> None:
+    for address in (f"127.0.0.1:{free_port()}", "10.255.255.1:6379"):  # refused; silently dropped
+        t0 = time.time()
+        r = subprocess.run(bench_cmd(tmp_path, "--ray", address), cwd=ROOT, capture_output=True, text=True, timeout=60)
+        assert time.time() - t0 < 30
+        assert r.returncode != 0
+        assert f"--address {address}: no Ray head node answers there" in r.stderr
+    r = subprocess.run(bench_cmd(tmp_path, "--ray", "not-an-address"), cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert r.returncode != 0 and "expected 'auto' or HOST:PORT" in r.stderr
+
+
+@pytest.fixture(scope="module")
+def rllib_run(cluster, tmp_path_factory) -> Path:
+    """One RLlib PPO iteration of the tiny config on the two-node cluster (2 EnvRunners), then
+    one more resumed from its checkpoint."""
+    out = tmp_path_factory.mktemp("rllib") / "rllib"
+    cfg = ["training/configs/tiny_rllib.yaml", "--out", str(out), "--address", cluster.address]
+    run([sys.executable, str(TRAINING / "train_rllib.py"), *cfg], env=cluster.env)
+    assert (out / "checkpoints" / "iter_000001").is_dir()
+    rows = (out / "eval.csv").read_text().splitlines()
+    assert rows[0] == "timesteps,wall_s,mean_return,success_rate" and len(rows) == 2
+    r = run([sys.executable, str(TRAINING / "train_rllib.py"), *cfg, "--resume", "--total-timesteps", "512"], env=cluster.env)
+    assert "resuming from" in r.stdout and "iteration 1" in r.stdout
+    return out
+
+
+def test_rllib_ppo_trains_checkpoints_resumes_and_exports_a_policy_benchmark_loads(rllib_run, tmp_path) -> None:
+    out = rllib_run
+    # The resumed run continued from the checkpoint: iteration 2, its step count carried on.
+    assert (out / "checkpoints" / "iter_000002").is_dir()
+    steps = [int(line.split(",")[0]) for line in (out / "eval.csv").read_text().splitlines()[1:]]
+    assert len(steps) == 2 and steps[1] > steps[0] >= 256
+    bench = tmp_path / "bench"
+    run([sys.executable, str(TRAINING / "benchmark.py"), "--policy", "scripted", "--policy", str(out / "best"), "--episodes", "2", "--n-envs", "2",
+         "--out", str(bench)])
+    assert "| rllib:rllib |" in (bench / "benchmark.md").read_text()
+
+
+def test_rllib_export_acts_as_the_trained_module(rllib_run) -> None:
+    """The exported policy's deterministic action is the module's Gaussian mean on the
+    MeanStdFilter-normalised observation, clipped to the action space."""
+    import numpy as np
+    import torch
+
+    import tendon_env
+    from tendon_env.rllib import RLlibPolicy
+
+    pol = RLlibPolicy(rllib_run / "best")
+    env = tendon_env.make_vec(num_envs=3)
+    obs, _ = env.reset(seed=5)
+    action, _ = pol.predict(obs)
+    assert action.shape == (3, 6) and action.dtype == np.float32 and np.all(np.abs(action) <= 1)
+    stats = pol._filter.running_stats
+    assert pol._filter.demean and pol._filter.destd and pol._filter.clip == 10.0  # RLlib's MeanStdFilter defaults
+    norm = np.clip((obs - stats.mean) / (stats.std + 1e-6), -10.0, 10.0)  # 1e-6: RLlib's SMALL_NUMBER
+    with torch.no_grad():
+        logits = pol.module.forward_inference({"obs": torch.from_numpy(norm.astype(np.float32))})["action_dist_inputs"].numpy()
+    np.testing.assert_allclose(action, np.clip(logits[:, :6], -1, 1), rtol=1e-5, atol=1e-6)
+
+
+def test_tune_sweep_writes_the_table_and_a_loadable_best_config(tmp_path) -> None:
+    out = tmp_path / "sweep"
+    run([sys.executable, str(TRAINING / "sweep.py"), "training/configs/tiny_sweep.yaml", "--out", str(out)])
+    rows = (out / "trials.csv").read_text().splitlines()
+    assert rows[0].split(",") == ["trial", "hyperparams.learning_rate", "timesteps", "success_rate", "best_success_rate", "best_score", "status"]
+    assert sorted(float(r.split(",")[1]) for r in rows[1:]) == [0.0003, 0.001]
+    assert all(int(r.split(",")[2]) == 1024 for r in rows[1:])
+    assert (out / "trials.md").read_text().count("\n") == 4
+    sys.path.insert(0, str(TRAINING))
+    try:
+        import train
+
+        best = train.load_config(out / "best_config.yaml")
+    finally:
+        sys.path.remove(str(TRAINING))
+    assert best["hyperparams"]["learning_rate"] in (0.0003, 0.001)
+    tiny = yaml.safe_load((TRAINING / "configs" / "tiny.yaml").read_text())
+    assert {k: v for k, v in best.items() if k not in ("hyperparams", "num_threads", "torch_threads")} == {k: v for k, v in tiny.items() if k not in ("hyperparams", "num_threads", "torch_threads")}
+    shutil.rmtree(out / "tune")
