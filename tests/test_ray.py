@@ -12,14 +12,12 @@ from __future__ import annotations
 
 import filecmp
 import os
-import secrets
 import shutil
 import signal
 import socket
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import psutil
@@ -27,9 +25,10 @@ import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
-RAY = str(Path(sys.executable).with_name("ray"))
 TRAINING = ROOT / "training"
 POLICY = str(ROOT / "training" / "policies" / "ppo_pinch")
+sys.path.insert(0, str(TRAINING))
+from ray_cluster import LocalCluster, local_cluster  # noqa: E402
 
 
 def free_port() -> int:
@@ -38,65 +37,23 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-@dataclass
-class Cluster:
-    address: str
-    env: dict[str, str]
-    nodes: list[subprocess.Popen]
-
-    def shard_workers(self) -> list[psutil.Process]:
-        """This cluster's worker processes running a benchmark shard right now."""
-        found = []
-        for node in self.nodes:
-            for p in psutil.Process(node.pid).children(recursive=True):
-                try:
-                    if " ".join(p.cmdline()).startswith("ray::run_shard"):
-                        found.append(p)
-                except psutil.Error:
-                    pass
-        return found
-
-
-def wait_nodes(env: dict[str, str], address: str, n: int, timeout_s: float = 90) -> None:
-    probe = f"import ray; ray.init(address={address!r}, log_to_driver=False); print(sum(x['Alive'] for x in ray.nodes()))"
-    deadline = time.time() + timeout_s
-    while time.time() < deadline:
-        r = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True, timeout=60)
-        if r.returncode == 0 and r.stdout.strip().splitlines()[-1:] == [str(n)]:
-            return
-        time.sleep(1)
-    raise RuntimeError(f"the Ray cluster at {address} did not reach {n} nodes: {r.stdout[-500:]} {r.stderr[-2000:]}")
-
-
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory):
-    """A two-node Ray cluster on 127.0.0.1 (1 CPU per node)."""
-    port = free_port()
-    address = f"127.0.0.1:{port}"
-    # Ray ≥ 2.61 clusters authenticate with a token: a fresh one for this cluster and its drivers.
-    env = os.environ | {"RAY_AUTH_TOKEN": secrets.token_hex(32), "RAY_USAGE_STATS_ENABLED": "0"}
-    common = ["--block", "--num-cpus", "1", "--node-ip-address", "127.0.0.1", "--disable-usage-stats"]
-    logs = tmp_path_factory.mktemp("ray_logs")
-    nodes: list[subprocess.Popen] = []
-    try:
-        with open(logs / "head.log", "w") as log:
-            nodes.append(subprocess.Popen([RAY, "start", "--head", "--port", str(port), "--include-dashboard", "false", *common], env=env, stdout=log,
-                                          stderr=subprocess.STDOUT, start_new_session=True))
-        wait_nodes(env, address, 1)
-        with open(logs / "worker.log", "w") as log:
-            nodes.append(subprocess.Popen([RAY, "start", "--address", address, *common], env=env, stdout=log, stderr=subprocess.STDOUT,
-                                          start_new_session=True))
-        wait_nodes(env, address, 2)
-        yield Cluster(address, env, nodes)
-    finally:
-        for node in reversed(nodes):  # `ray start --block` stops its node's processes on SIGTERM
-            node.send_signal(signal.SIGTERM)
-        for node in reversed(nodes):
-            try:
-                node.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                os.killpg(node.pid, signal.SIGKILL)
-                node.wait()
+    """A two-node Ray cluster on 127.0.0.1 (1 CPU per node), stopped at teardown."""
+    with local_cluster(nodes=2, cpus_per_node=1, log_dir=tmp_path_factory.mktemp("ray_logs")) as c:
+        yield c
+
+
+def shard_workers(cluster: LocalCluster) -> list[psutil.Process]:
+    """The cluster's worker processes running a benchmark shard right now."""
+    found = []
+    for p in cluster.processes():
+        try:
+            if " ".join(p.cmdline()).startswith("ray::run_shard"):
+                found.append(p)
+        except psutil.Error:
+            pass
+    return found
 
 
 def bench_cmd(out: Path, *extra: str, policies: tuple[str, ...] = ("scripted",)) -> list[str]:
@@ -142,7 +99,7 @@ def test_distributed_benchmark_survives_a_killed_worker(cluster, local_report, t
     killed = None
     deadline = time.time() + 120
     while killed is None and proc.poll() is None and time.time() < deadline:
-        workers = cluster.shard_workers()
+        workers = shard_workers(cluster)
         if workers:
             killed = workers[0].pid
             os.kill(killed, signal.SIGKILL)

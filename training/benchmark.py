@@ -97,10 +97,10 @@ class Policy:
         return action, None
 
 
-def run_policy(policy: Policy, seeds: list[int], n_envs: int, progress: Any, env_kwargs: dict[str, Any] | None = None) -> list[Episode]:
+def run_policy(policy: Policy, seeds: list[int], n_envs: int, progress: Any, env_kwargs: dict[str, Any] | None = None, num_threads: int = 0) -> list[Episode]:
     """Runs every seed once on a native vector env of Pinch-v1 (default arguments unless
-    ``env_kwargs``); returns per-episode traces."""
-    env = tendon_env.make_vec(num_envs=n_envs, autoreset_mode="same_step", **(env_kwargs or {}))
+    ``env_kwargs``; ``num_threads`` rayon threads, 0 = all cores); returns per-episode traces."""
+    env = tendon_env.make_vec(num_envs=n_envs, autoreset_mode="same_step", num_threads=num_threads, **(env_kwargs or {}))
     todo = list(seeds)
     episodes: list[Episode] = []
     current: list[Episode | None] = [None] * n_envs
@@ -178,7 +178,8 @@ def run_shard(spec: str, files: dict[str, bytes] | None, seeds: list[int], n_env
                 (root / rel).parent.mkdir(parents=True, exist_ok=True)
                 (root / rel).write_bytes(data)
         policy = Policy(spec, root)
-        return [asdict(e) for e in run_policy(policy, seeds, n_envs, _NoProgress(), env_kwargs)]
+        # One simulation thread: the task has one CPU (episodes do not depend on the thread count).
+        return [asdict(e) for e in run_policy(policy, seeds, n_envs, _NoProgress(), env_kwargs, num_threads=1)]
 
 
 def run_on_ray(address: str | None, policies: list[Policy], sets: dict[str, dict[str, Any]], seeds: list[int], n_envs: int, shard_size: int,

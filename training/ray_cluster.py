@@ -10,7 +10,16 @@ cluster's token (``RAY_AUTH_TOKEN`` or ``~/.ray/auth_token``, see ``ray get-auth
 from __future__ import annotations
 
 import os
+import secrets
+import signal
 import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 CONNECT_TIMEOUT_S = 5.0
@@ -67,3 +76,82 @@ def connect(address: str | None, **init_kwargs: Any) -> Any:
     except ConnectionError as e:
         raise RayConnectError(f"--address {address}: {e}") from None
     return ray
+
+
+@dataclass
+class LocalCluster:
+    """A Ray cluster of ``ray start`` nodes on 127.0.0.1 (see :func:`local_cluster`)."""
+
+    address: str
+    env: dict[str, str]  # the environment a driver needs to join it (its auth token)
+    nodes: list[subprocess.Popen]
+
+    def processes(self) -> list[Any]:
+        """Every process of the cluster's nodes (psutil.Process), workers included."""
+        import psutil
+
+        procs = []
+        for node in self.nodes:
+            try:
+                procs.extend(psutil.Process(node.pid).children(recursive=True))
+            except psutil.Error:
+                pass
+        return procs
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _wait_nodes(env: dict[str, str], address: str, n: int, timeout_s: float) -> None:
+    probe = f"import ray; ray.init(address={address!r}, log_to_driver=False); print(sum(x['Alive'] for x in ray.nodes()))"
+    deadline, last = time.time() + timeout_s, ""
+    while time.time() < deadline:
+        r = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True, timeout=60)
+        if r.returncode == 0 and r.stdout.strip().splitlines()[-1:] == [str(n)]:
+            return
+        last = r.stderr[-2000:]
+        time.sleep(1)
+    raise RuntimeError(f"the Ray cluster at {address} did not reach {n} nodes in {timeout_s:.0f} s: {last}")
+
+
+@contextmanager
+def local_cluster(nodes: int = 2, cpus_per_node: int = 1, log_dir: Path | None = None, timeout_s: float = 90) -> Iterator[LocalCluster]:
+    """``ray start --head`` and ``nodes - 1`` ``ray start --address`` worker nodes on 127.0.0.1,
+    ``cpus_per_node`` CPUs each, a fresh auth token, usage stats off; every node is stopped on
+    exit, also on an error (``ray start --block`` stops its node's processes on SIGTERM; a node
+    that does not stop in 30 s is killed with its process group). For tests and benchmarks
+    on one machine."""
+    port = _free_port()
+    address = f"127.0.0.1:{port}"
+    env = os.environ | {"RAY_AUTH_TOKEN": secrets.token_hex(32), "RAY_USAGE_STATS_ENABLED": "0"}
+    ray_bin = str(Path(sys.executable).with_name("ray"))
+    common = ["--block", "--num-cpus", str(cpus_per_node), "--node-ip-address", "127.0.0.1", "--disable-usage-stats"]
+    procs: list[subprocess.Popen] = []
+
+    def start(name: str, args: list[str]) -> None:
+        cmd = [ray_bin, "start", *args, *common]
+        if log_dir is None:
+            procs.append(subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, start_new_session=True))
+            return
+        with open(log_dir / f"{name}.log", "w") as log:  # the child keeps its own descriptor
+            procs.append(subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True))
+
+    try:
+        start("head", ["--head", "--port", str(port), "--include-dashboard", "false"])
+        _wait_nodes(env, address, 1, timeout_s)
+        for k in range(1, nodes):
+            start(f"worker{k}", ["--address", address])
+        _wait_nodes(env, address, nodes, timeout_s)
+        yield LocalCluster(address, env, procs)
+    finally:
+        for node in reversed(procs):
+            node.send_signal(signal.SIGTERM)
+        for node in reversed(procs):
+            try:
+                node.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                os.killpg(node.pid, signal.SIGKILL)
+                node.wait()
