@@ -19,9 +19,11 @@ training:
   clip_param: 0.2
   entropy_coeff: 0.0
   # Returns are not normalised (no VecNormalize): values reach a few hundred, so the value
-  # loss is neither clipped nor allowed to dominate the gradient.
+  # loss is not clipped.
   vf_clip_param: 100000.0
-  vf_loss_coeff: 0.01
-model: {fcnet_hiddens: [256, 256], fcnet_activation: tanh}
+# Separate policy and value networks and a state-independent log std, as SB3's MlpPolicy. With
+# RLlib's default shared encoder the unnormalised value loss swamped the policy: 0.20 success at
+# 400k steps, against 0.93 for SB3.
+model: {fcnet_hiddens: [256, 256], fcnet_activation: tanh, vf_share_layers: false, free_log_std: true}
 eval: {every_steps: 200000, episodes: 160, seed: 100000}
 checkpoint_every_iterations: 20
