@@ -15,6 +15,11 @@ use crate::routing::Routing;
 pub trait Plant {
     /// The current readouts.
     fn measure(&self) -> Measurement;
+    /// The current readouts into `out`, reusing its buffers where the plant can (a control
+    /// loop calls this every tick: the default allocates like [`Self::measure`]).
+    fn measure_into(&self, out: &mut Measurement) {
+        *out = self.measure();
+    }
     /// Advances by `dt_s` [s] with motor torques `tau_m` [N·m] held constant; `tick` is used
     /// in divergence errors.
     fn advance(&mut self, tau_m: &DVector<f64>, dt_s: f64, tick: u64) -> Result<()>;

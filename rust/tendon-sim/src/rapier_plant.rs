@@ -252,6 +252,20 @@ impl Plant for RapierPlant {
         Measurement { q: self.q.clone(), qdot: self.qdot.clone(), tendon_forces: self.f_t.clone(), motor_velocity: self.theta_dot.clone(), tip_force: self.contact.force_n }
     }
 
+    /// Copies into `out`'s vectors when their lengths match (every tick of a step): no allocation.
+    fn measure_into(&self, out: &mut Measurement) {
+        let fits = out.q.len() == self.q.len() && out.qdot.len() == self.qdot.len() && out.tendon_forces.len() == self.f_t.len() && out.motor_velocity.len() == self.theta_dot.len();
+        if !fits {
+            *out = self.measure();
+            return;
+        }
+        out.q.copy_from(&self.q);
+        out.qdot.copy_from(&self.qdot);
+        out.tendon_forces.copy_from(&self.f_t);
+        out.motor_velocity.copy_from(&self.theta_dot);
+        out.tip_force = self.contact.force_n;
+    }
+
     fn advance(&mut self, tau_m: &DVector<f64>, dt_s: f64, tick: u64) -> Result<(), CoreError> {
         tendon_core::error::check_input("tau_m", self.routing.tendons(), tau_m.as_slice())?;
         let h = dt_s / self.substeps as f64;

@@ -63,6 +63,12 @@ impl Plant for AnyPlant {
             Self::Paper(p) => p.measure(),
         }
     }
+    fn measure_into(&self, out: &mut Measurement) {
+        match self {
+            Self::Rapier(p) => p.measure_into(out),
+            Self::Paper(p) => p.measure_into(out),
+        }
+    }
     fn advance(&mut self, tau_m: &DVector<f64>, dt_s: f64, tick: u64) -> Result<(), CoreError> {
         match self {
             Self::Rapier(p) => p.advance(tau_m, dt_s, tick),
@@ -309,8 +315,12 @@ impl Sim {
         });
         // Readouts of the last valid state, shown if this step diverges.
         let before = self.readouts();
-        for _ in 0..n {
-            let meas = self.plant.measure();
+        // One measurement buffer for the whole step, refilled each tick without allocating.
+        let mut meas = self.plant.measure();
+        for k in 0..n {
+            if k > 0 {
+                self.plant.measure_into(&mut meas);
+            }
             // Trace rows are the state each tick starts from, with the command issued on it.
             let tip = if trace.is_some() { Some(self.tip_state().0) } else { None };
             let result = self.controller.compute(&meas, targets, dt).and_then(|cmd| self.plant.advance(&cmd.tau_m, dt, self.tick).map(|_| cmd));
