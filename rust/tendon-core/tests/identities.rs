@@ -71,7 +71,13 @@ proptest! {
             let (m, n) = (routing.tendons(), routing.joints());
             let r = routing.matrix();
             let p = routing.projector();
-            prop_assert!(close(&(r.transpose() * p), &DMatrix::zeros(n, m), 1e-9));       // (12): RᵀR₁ = 0
+            // (12): RᵀP = 0 to rounding. P = I − R(RᵀR)⁻¹Rᵀ goes through the normal equations,
+            // whose error grows as ε·κ(R)²·‖R‖: the six-tendon routing with a 0.5 mm r₅ has
+            // κ ≈ 7e4 and a residual of 1.4e-9 (a fixed 1e-9 failed there).
+            let sv = r.singular_values();
+            let kappa = sv.max() / sv.min();
+            let bound = 8.0 * f64::EPSILON * kappa * kappa * r.amax();
+            prop_assert!((r.transpose() * p).amax() <= bound.max(1e-15), "RᵀP = {:e} > {:e} (κ = {:e})", (r.transpose() * p).amax(), bound, kappa);
             let b = routing.null_basis();
             prop_assert_eq!(b.shape(), (m, m - n));
             prop_assert!(close(&(b.transpose() * b), &DMatrix::identity(m - n, m - n), 1e-9)); // R₁ᵀR₁ = I
