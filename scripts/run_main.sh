@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The main job: the shipped PPO policy against the scripted grasp on 200 held-out randomised
-# Pinch-v0 episodes (and the same seeds under nominal conditions) → results/benchmark.md, plots
+# Pinch-v1 episodes (and the same seeds under nominal conditions) → results/benchmark.md, plots
 # and an animated GIF. Builds and installs the package into .venv first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
