@@ -5,8 +5,9 @@
 Needs ``pip install ".[ray]"``. Every trial runs ``train.train`` (the function behind
 ``train.py``, not a copy) on the base config with the trial's values merged in; after each of its
 fixed-seed evaluations it reports ``timesteps``, ``success_rate``, ``mean_return`` and ``score``
-(``train.score``: success first, return breaks ties), and ASHA stops the weaker trials early on
-``score`` at the rungs of ``timesteps``.
+(``train.score``, which ranks train.py's ``best/``), and ASHA stops the weaker trials early on
+the evaluation's ``success_rate`` at the rungs of ``timesteps``; the best trial is the one with
+the highest success rate at any evaluation.
 
 Sweep config keys (YAML): ``base`` (a train.py config, relative to the sweep file), ``overrides``
 (values merged into the base for every trial, e.g. a smaller ``total_timesteps``),
@@ -126,7 +127,7 @@ def table(results: Any, trial_keys: list[str]) -> list[dict[str, Any]]:
             "best_score": float(hist["score"].max()) if got else float("nan"),
             "status": "error" if r.error else ("stopped by ASHA" if got and int(hist["timesteps"].iloc[-1]) < r.config["base"]["total_timesteps"] else "finished"),
         })
-    return sorted(rows, key=lambda row: -row["best_score"] if row["best_score"] == row["best_score"] else float("inf"))
+    return sorted(rows, key=lambda row: -row["best_success_rate"] if row["best_success_rate"] == row["best_success_rate"] else float("inf"))
 
 
 def write_tables(rows: list[dict[str, Any]], out: Path) -> None:
@@ -163,7 +164,7 @@ def main(argv: list[str] | None = None) -> None:
         tune.with_resources(trainable, {"cpu": sweep.get("cpus_per_trial", 1)}),
         param_space=param_space,
         tune_config=tune.TuneConfig(
-            metric="score", mode="max", num_samples=sweep.get("num_samples", 4),
+            metric="success_rate", mode="max", num_samples=sweep.get("num_samples", 4),
             max_concurrent_trials=sweep.get("max_concurrent_trials"),
             search_alg=BasicVariantGenerator(random_state=sweep.get("seed", 0)),
             scheduler=ASHAScheduler(time_attr="timesteps", max_t=base["total_timesteps"], grace_period=asha.get("grace_period_steps", base["eval"]["every_steps"]),
@@ -174,11 +175,11 @@ def main(argv: list[str] | None = None) -> None:
     results = tuner.fit()
     rows = table(results, sorted(leaves(sweep["search_space"])))
     write_tables(rows, a.out)
-    best = results.get_best_result(metric="score", mode="max", scope="all")
+    best = results.get_best_result(metric="success_rate", mode="max", scope="all")
     if best.config is None or best.metrics is None:
         raise SystemExit(f"no trial reported an evaluation; see {a.out / 'tune'}")
     cfg = merge(best.config["base"], best.config["trial"])
-    (a.out / "best_config.yaml").write_text(f"# best trial of {a.config} (score {best.metrics['score']:.4f})\n" + yaml.safe_dump(cfg, sort_keys=False))
+    (a.out / "best_config.yaml").write_text(f"# best trial of {a.config} (success rate {best.metrics['success_rate']:.4f})\n" + yaml.safe_dump(cfg, sort_keys=False))
     print((a.out / "trials.md").read_text())
     print(f"best config: {a.out / 'best_config.yaml'}")
 

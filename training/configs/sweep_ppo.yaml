@@ -1,6 +1,6 @@
 # Ray Tune sweep over ppo_pinch.yaml (SB3 PPO). Every key is documented in training/sweep.py.
 # 4 trials of up to 300k steps, 2 at a time on a 2-core machine; ASHA keeps the better half at
-# 100k and 200k steps (6 min 49 s on 2 cores).
+# 100k and 200k steps by evaluation success (4 min 3 s on 2 cores).
 base: ppo_pinch.yaml
 overrides:
   total_timesteps: 300000
