@@ -16,11 +16,15 @@ pub enum ObjectShape {
     Box,
     /// A cylinder of radius `size_m` and half-height `size_m`, axis along palm y.
     Cylinder,
+    /// A capsule of radius `size_m` whose cylindrical part has half-length `size_m` (2·`size_m`
+    /// long, 4·`size_m` end to end), axis along palm y like the cylinder; its extent along
+    /// palm z (the pinch axis) is `size_m` like the other shapes'.
+    Capsule,
 }
 
 impl ObjectShape {
     /// Accepted names.
-    pub const NAMES: &'static [&'static str] = &["sphere", "box", "cylinder"];
+    pub const NAMES: &'static [&'static str] = &["sphere", "box", "cylinder", "capsule"];
 
     /// Parses a name.
     pub fn parse(name: &str) -> Result<Self, CoreError> {
@@ -28,6 +32,7 @@ impl ObjectShape {
             "sphere" => Ok(Self::Sphere),
             "box" => Ok(Self::Box),
             "cylinder" => Ok(Self::Cylinder),
+            "capsule" => Ok(Self::Capsule),
             _ => Err(CoreError::UnknownName { kind: "object shape", name: name.into(), expected: Self::NAMES }),
         }
     }
@@ -40,7 +45,7 @@ pub struct ObjectParams {
     /// Shape. Default: a box, whose flat top face the round fingertip can press; a sphere
     /// pinched between a round fingertip and a flat pad tends to roll out.
     pub shape: ObjectShape,
-    /// Radius (sphere, cylinder) or half-extent (box) [m]. Assumption: 12 mm, a pen-sized pinch.
+    /// Radius (sphere, cylinder, capsule) or half-extent (box) [m]. Assumption: 12 mm, a pen-sized pinch.
     pub size_m: f64,
     /// Mass [kg]. Assumption: 30 g.
     pub mass_kg: f64,
@@ -49,11 +54,14 @@ pub struct ObjectParams {
     /// Offset of the object's start position from its nominal place on the thumb pad, in the
     /// pad plane (x, y) [m].
     pub offset_m: [f64; 2],
+    /// Start rotation about the pad normal (palm z, the pinch axis, on an untilted pad) [rad].
+    /// Default 0: the object's axes along the palm's.
+    pub yaw_rad: f64,
 }
 
 impl Default for ObjectParams {
     fn default() -> Self {
-        Self { shape: ObjectShape::Box, size_m: 0.012, mass_kg: 0.03, friction: 0.8, offset_m: [0.0, 0.0] }
+        Self { shape: ObjectShape::Box, size_m: 0.012, mass_kg: 0.03, friction: 0.8, offset_m: [0.0, 0.0], yaw_rad: 0.0 }
     }
 }
 
@@ -80,6 +88,10 @@ pub struct SceneParams {
     /// Centre of the thumb pad's top surface in the palm frame [m]; the pad is a fixed box
     /// below it. Assumption: under the fingertip of the start posture.
     pub thumb_pad_top_m: [f64; 3],
+    /// Tilt of the thumb pad about palm x, then about palm y, both about the centre of its top
+    /// face (which stays at `thumb_pad_top_m`) [rad]; each within (−π/2, π/2). The object starts
+    /// flush on the tilted face. Default [0, 0]: the top face normal along palm +z.
+    pub thumb_pad_tilt_rad: [f64; 2],
     /// Half-extents of the thumb pad box [m].
     pub thumb_pad_half_extents_m: [f64; 3],
     /// Friction coefficient of the thumb pad [1].
@@ -104,6 +116,7 @@ impl Default for SceneParams {
             joint_damping_nms_per_rad: [0.01, 0.01, 0.004, 0.002],
             start_posture_rad: [0.0, 0.5, 0.7, 0.5],
             thumb_pad_top_m: [0.047, 0.0, -0.112],
+            thumb_pad_tilt_rad: [0.0, 0.0],
             thumb_pad_half_extents_m: [0.02, 0.02, 0.005],
             thumb_pad_friction: 1.0,
             support_half_thickness_m: 0.003,
@@ -220,6 +233,12 @@ impl SimParams {
                 return Err(invalid(if i < 3 { "scene.thumb_pad_top_m" } else { "scene.gravity_m_per_s2" }, *v, "must be finite"));
             }
         }
+        for (i, v) in s.thumb_pad_tilt_rad.iter().enumerate() {
+            // Beyond ±π/2 the "top" face points away from the fingertip.
+            if !(v.is_finite() && v.abs() < std::f64::consts::FRAC_PI_2) {
+                return Err(invalid(&format!("scene.thumb_pad_tilt_rad[{i}]"), *v, "must be finite and within (−π/2, π/2)"));
+            }
+        }
         let g = &self.core.geometry;
         for (i, q) in s.start_posture_rad.iter().enumerate() {
             let [lo, hi] = g.joint_limits_rad[i];
@@ -235,6 +254,9 @@ impl SimParams {
             if !v.is_finite() {
                 return Err(invalid("scene.object.offset_m", v, "must be finite"));
             }
+        }
+        if !o.yaw_rad.is_finite() {
+            return Err(invalid("scene.object.yaw_rad", o.yaw_rad, "must be finite"));
         }
         let t = &self.timing;
         check_positive("timing.control_dt_s", t.control_dt_s)?;
@@ -259,4 +281,47 @@ impl SimParams {
 
 pub(crate) fn invalid(field: &str, value: f64, reason: &str) -> CoreError {
     CoreError::InvalidParameter { field: field.into(), value: value.to_string(), reason: reason.into() }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+mod tests {
+    use super::*;
+
+    fn field_of(e: CoreError) -> String {
+        match e {
+            CoreError::InvalidParameter { field, .. } => field,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn params_capsule_is_named_parsed_and_serialised_lowercase() {
+        assert!(ObjectShape::NAMES.contains(&"capsule"));
+        for name in ObjectShape::NAMES {
+            let shape = ObjectShape::parse(name).unwrap();
+            let p = SimParams::from_toml_str(&format!("[scene.object]\nshape = \"{name}\"")).unwrap();
+            assert_eq!(p.scene.object.shape, shape);
+        }
+        assert_eq!(ObjectShape::parse("capsule").unwrap(), ObjectShape::Capsule);
+        assert!(ObjectShape::parse("Capsule").is_err());
+        assert_eq!(toml::to_string(&ObjectParams { shape: ObjectShape::Capsule, ..Default::default() }).unwrap().lines().next(), Some("shape = \"capsule\""));
+    }
+
+    #[test]
+    fn params_yaw_and_tilt_default_to_zero_and_are_validated() {
+        // Old configurations (without the new keys) still parse, to the old behaviour.
+        let p = SimParams::from_toml_str("[scene]\nthumb_pad_friction = 0.9\n[scene.object]\nsize_m = 0.01").unwrap();
+        assert_eq!((p.scene.object.yaw_rad, p.scene.thumb_pad_tilt_rad), (0.0, [0.0, 0.0]));
+        let p = SimParams::from_toml_str("[scene]\nthumb_pad_tilt_rad = [0.1, -0.2]\n[scene.object]\nyaw_rad = 0.7").unwrap();
+        assert_eq!((p.scene.object.yaw_rad, p.scene.thumb_pad_tilt_rad), (0.7, [0.1, -0.2]));
+        let mut p = SimParams::default();
+        p.scene.object.yaw_rad = f64::NAN;
+        assert_eq!(field_of(p.validate().unwrap_err()), "scene.object.yaw_rad");
+        let mut p = SimParams::default();
+        p.scene.thumb_pad_tilt_rad = [0.0, 1.6];
+        assert_eq!(field_of(p.validate().unwrap_err()), "scene.thumb_pad_tilt_rad[1]");
+        p.scene.thumb_pad_tilt_rad = [f64::INFINITY, 0.0];
+        assert_eq!(field_of(p.validate().unwrap_err()), "scene.thumb_pad_tilt_rad[0]");
+    }
 }

@@ -351,6 +351,24 @@ mod tests {
     }
 
     #[test]
+    fn render_capsule_object_on_a_tilted_pad_is_visible() {
+        let mut scene = SceneParams::default();
+        scene.object.shape = crate::params::ObjectShape::Capsule;
+        scene.object.yaw_rad = 0.3;
+        scene.thumb_pad_tilt_rad = [0.1, -0.1];
+        let (mut world, handles) = crate::scene::build(&scene, &FingerGeometry::default(), &TimingParams::default()).unwrap();
+        world.step(&mut PhysicsPipeline::new());
+        let cam = Camera::default();
+        let img = render(&world, &handles, &cam, W, H).unwrap();
+        let object = centre(&world, handles.object_collider);
+        assert_eq!(class_at(&img, &cam, object), Some(Part::Object));
+        // The capsule's long axis (local y, 4·size_m end to end): its upper cap is drawn too.
+        let cap = object + world.colliders.get(handles.object_collider).unwrap().position().rotation * Vector::new(0.0, 0.018, 0.0);
+        assert_eq!(class_at(&img, &cam, cap), Some(Part::Object));
+        assert_eq!(class_at(&img, &cam, centre(&world, handles.tip_collider)), Some(Part::FingerTip));
+    }
+
+    #[test]
     fn render_miss_gives_background() {
         let (world, handles) = stepped();
         // Looking away from the scene.

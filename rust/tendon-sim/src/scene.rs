@@ -104,11 +104,42 @@ pub struct Handles {
     pub object_start: Vector,
 }
 
-/// Extent of the object along palm z (the pinch axis) [m].
+/// Extent of the unrotated object along palm z (the pinch axis) from its centre [m]; also its
+/// extent along the pad normal at any yaw (a rotation about that normal).
 pub fn object_half_height(shape: ObjectShape, size_m: f64) -> f64 {
     match shape {
-        ObjectShape::Sphere | ObjectShape::Box | ObjectShape::Cylinder => size_m,
+        ObjectShape::Sphere | ObjectShape::Box | ObjectShape::Cylinder | ObjectShape::Capsule => size_m,
     }
+}
+
+/// The object's collision shape in its own frame (cylinder and capsule axes along y).
+pub fn object_shape(shape: ObjectShape, size_m: f64) -> SharedShape {
+    match shape {
+        ObjectShape::Sphere => SharedShape::ball(size_m),
+        ObjectShape::Box => SharedShape::cuboid(size_m, size_m, size_m),
+        ObjectShape::Cylinder => SharedShape::cylinder(size_m, size_m),
+        ObjectShape::Capsule => SharedShape::capsule_y(size_m, size_m),
+    }
+}
+
+/// Rotation of the thumb pad: about palm x by `tilt_rad[0]`, then about palm y by `tilt_rad[1]`
+/// (extrinsic, so R = R_y · R_x). Zero tilts give the exact identity.
+pub fn thumb_pad_rotation(tilt_rad: [f64; 2]) -> Rotation {
+    Rotation::from_rotation_y(tilt_rad[1]) * Rotation::from_rotation_x(tilt_rad[0])
+}
+
+/// The object's start rotation: the pad's rotation, then `yaw_rad` about the pad normal.
+pub fn object_start_rotation(tilt_rad: [f64; 2], yaw_rad: f64) -> Rotation {
+    thumb_pad_rotation(tilt_rad) * Rotation::from_rotation_z(yaw_rad)
+}
+
+/// How far a convex `shape` rotated by `rotation` reaches from its centre along the unit
+/// direction `dir`: max p·dir over its points p [m], from parry's support map. `None` for a
+/// shape without one (every object shape has one).
+pub fn extent_along(shape: &SharedShape, rotation: Rotation, dir: Vector) -> Option<f64> {
+    // In the shape's frame, so that the support point is the unrotated shape's.
+    let local = rotation.inverse() * dir;
+    shape.as_support_map().map(|s| s.local_support_point(local).dot(local))
 }
 
 fn unwrap_joint(h: Option<MultibodyJointHandle>) -> Result<MultibodyJointHandle, CoreError> {
@@ -212,38 +243,36 @@ pub fn build(scene: &SceneParams, geometry: &FingerGeometry, timing: &TimingPara
         mb.update_rigid_bodies(&mut w.bodies, true);
     }
 
-    // Thumb pad: fixed box whose top face is at `thumb_pad_top_m`.
+    // Thumb pad: fixed box whose top face is centred at `thumb_pad_top_m`, tilted about that
+    // centre.
     let he = scene.thumb_pad_half_extents_m;
     let top = arr(scene.thumb_pad_top_m);
+    let pad_rot = thumb_pad_rotation(scene.thumb_pad_tilt_rad);
     let pad_body = w.bodies.insert(RigidBodyBuilder::fixed());
     let thumb_pad_collider = w.colliders.insert_with_parent(
-        ColliderBuilder::cuboid(he[0], he[1], he[2]).translation(top - Vector::Z * he[2]).friction(scene.thumb_pad_friction).collision_groups(world_groups),
+        ColliderBuilder::cuboid(he[0], he[1], he[2]).position(Pose::from_parts(top + pad_rot * (-Vector::Z * he[2]), pad_rot)).friction(scene.thumb_pad_friction).collision_groups(world_groups),
         pad_body,
         &mut w.bodies,
     );
     parts.push((thumb_pad_collider, Part::ThumbPad));
 
-    // Object resting on the thumb pad.
+    // Object flush on the thumb pad: at (offset, half-height) in the pad frame, rotated with the
+    // pad and then yawed about its normal (which leaves the extent along the normal unchanged).
     let o = &scene.object;
     let hz = object_half_height(o.shape, o.size_m);
-    let object_start = top + Vector::new(o.offset_m[0], o.offset_m[1], hz);
-    let object = w.bodies.insert(RigidBodyBuilder::dynamic().translation(object_start).can_sleep(false).ccd_enabled(false));
-    let shape = match o.shape {
-        ObjectShape::Sphere => ColliderBuilder::ball(o.size_m),
-        ObjectShape::Box => ColliderBuilder::cuboid(o.size_m, o.size_m, o.size_m),
-        ObjectShape::Cylinder => ColliderBuilder::cylinder(o.size_m, o.size_m), // axis along y
-    };
-    let object_collider = w.colliders.insert_with_parent(shape.mass(o.mass_kg).friction(o.friction).collision_groups(world_groups), object, &mut w.bodies);
-    parts.push((object_collider, Part::Object));
-
-    // Support: a plate under the object along gravity (none without gravity).
+    let object_start = top + pad_rot * Vector::new(o.offset_m[0], o.offset_m[1], hz);
+    let object_rot = object_start_rotation(scene.thumb_pad_tilt_rad, o.yaw_rad);
+    let object = w.bodies.insert(RigidBodyBuilder::dynamic().pose(Pose::from_parts(object_start, object_rot)).can_sleep(false).ccd_enabled(false));
+    let shape = object_shape(o.shape, o.size_m);
     let g = arr(scene.gravity_m_per_s2);
     let down = if g.length() > 0.0 { g / g.length() } else { -Vector::Y };
+    let extent_down = extent_along(&shape, object_rot, down).ok_or_else(|| CoreError::InvalidParameter { field: "scene.object.shape".into(), value: format!("{:?}", o.shape), reason: "the shape has no support map".into() })?;
+    let object_collider = w.colliders.insert_with_parent(ColliderBuilder::new(shape).mass(o.mass_kg).friction(o.friction).collision_groups(world_groups), object, &mut w.bodies);
+    parts.push((object_collider, Part::Object));
+
+    // Support: a plate under the object along gravity (none without gravity), touching the
+    // rotated object's lowest point along gravity.
     let t = scene.support_half_thickness_m;
-    let extent_down = match o.shape {
-        ObjectShape::Sphere | ObjectShape::Cylinder => o.size_m,
-        ObjectShape::Box => o.size_m * (down.x.abs() + down.y.abs() + down.z.abs()),
-    };
     let rot = Rotation::from_rotation_arc(Vector::Y, -down);
     let support_body = w.bodies.insert(RigidBodyBuilder::fixed());
     let support_collider = w.colliders.insert_with_parent(
@@ -259,4 +288,160 @@ pub fn build(scene: &SceneParams, geometry: &FingerGeometry, timing: &TimingPara
 
     let handles = Handles { palm, links, joints, axes_local, tip_collider, thumb_pad_collider, object, object_collider, support_collider, parts, object_start };
     Ok((w, handles))
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+    use rapier3d_f64::parry::query;
+
+    const SHAPES: [ObjectShape; 4] = [ObjectShape::Sphere, ObjectShape::Box, ObjectShape::Cylinder, ObjectShape::Capsule];
+
+    fn scene_with(shape: ObjectShape, tilt_rad: [f64; 2], yaw_rad: f64) -> SceneParams {
+        let mut s = SceneParams::default();
+        s.object.shape = shape;
+        s.object.yaw_rad = yaw_rad;
+        s.object.offset_m = [0.002, -0.001];
+        s.thumb_pad_tilt_rad = tilt_rad;
+        s
+    }
+
+    fn world_of(scene: &SceneParams) -> (World, Handles) {
+        build(scene, &FingerGeometry::default(), &TimingParams::default()).unwrap()
+    }
+
+    fn angle(a: Rotation, b: Rotation) -> f64 {
+        a.angle_between(b)
+    }
+
+    /// Signed distance between two colliders (< 0: penetration) [m].
+    fn gap(w: &World, a: ColliderHandle, b: ColliderHandle) -> f64 {
+        let (ca, cb) = (&w.colliders[a], &w.colliders[b]);
+        query::contact(ca.position(), ca.shape(), cb.position(), cb.shape(), 0.01).unwrap().expect("within 1 cm").dist
+    }
+
+    #[test]
+    fn scene_object_collider_has_the_configured_shape() {
+        let s = 0.012;
+        for shape in SHAPES {
+            let (w, h) = world_of(&scene_with(shape, [0.0; 2], 0.0));
+            let c = w.colliders[h.object_collider].shape();
+            match shape {
+                ObjectShape::Sphere => assert_eq!(c.as_ball().unwrap().radius, s),
+                ObjectShape::Box => assert_eq!(c.as_cuboid().unwrap().half_extents, Vector::splat(s)),
+                ObjectShape::Cylinder => {
+                    let cy = c.as_cylinder().unwrap();
+                    assert_eq!((cy.radius, cy.half_height), (s, s));
+                }
+                ObjectShape::Capsule => {
+                    // Axis along local y, which is palm y in the unrotated start pose.
+                    let cap = c.as_capsule().unwrap();
+                    assert_eq!((cap.radius, cap.half_height()), (s, s));
+                    assert_eq!((cap.segment.a, cap.segment.b), (Vector::new(0.0, -s, 0.0), Vector::new(0.0, s, 0.0)));
+                }
+            }
+            assert_eq!(*w.bodies[h.object].rotation(), Rotation::IDENTITY);
+            assert_eq!(w.bodies[h.object].mass(), 0.03);
+        }
+    }
+
+    #[test]
+    fn scene_object_half_height_is_the_support_map_extent_along_the_pad_normal() {
+        for shape in SHAPES {
+            let sh = object_shape(shape, 0.01);
+            for yaw in [0.0, 0.3, -1.2, 2.5] {
+                let e = extent_along(&sh, Rotation::from_rotation_z(yaw), Vector::Z).unwrap();
+                assert!((e - object_half_height(shape, 0.01)).abs() < 1e-15, "{shape:?} yaw {yaw}: {e}");
+            }
+            // Down along palm −y: the capsule reaches its full half-length plus radius.
+            let down = extent_along(&sh, Rotation::IDENTITY, -Vector::Y).unwrap();
+            assert_eq!(down, if shape == ObjectShape::Capsule { 0.02 } else { 0.01 });
+        }
+        // A box rotated 45° about z reaches its half-diagonal along x.
+        let e = extent_along(&object_shape(ObjectShape::Box, 0.01), Rotation::from_rotation_z(std::f64::consts::FRAC_PI_4), Vector::X).unwrap();
+        assert!((e - 0.01 * 2f64.sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn scene_object_yaw_is_its_start_rotation_about_the_pinch_axis() {
+        let (w0, h0) = world_of(&scene_with(ObjectShape::Box, [0.0; 2], 0.0));
+        let (w, h) = world_of(&scene_with(ObjectShape::Box, [0.0; 2], 0.4));
+        let b = &w.bodies[h.object];
+        assert!(angle(*b.rotation(), Rotation::from_rotation_z(0.4)) < 1e-12);
+        assert_eq!(b.translation(), w0.bodies[h0.object].translation(), "yaw about the normal leaves the start position");
+        assert_eq!(h.object_start, b.translation());
+    }
+
+    #[test]
+    fn scene_pad_is_tilted_about_its_top_face_centre() {
+        let tilt = [0.2, -0.15];
+        let scene = scene_with(ObjectShape::Box, tilt, 0.0);
+        let (w, h) = world_of(&scene);
+        let pose = w.colliders[h.thumb_pad_collider].position();
+        let expect = Rotation::from_rotation_y(-0.15) * Rotation::from_rotation_x(0.2);
+        assert!(angle(pose.rotation, expect) < 1e-15);
+        // The top-face centre stays at `thumb_pad_top_m`.
+        let top_centre = pose.translation + pose.rotation * Vector::new(0.0, 0.0, scene.thumb_pad_half_extents_m[2]);
+        assert!((top_centre - arr(scene.thumb_pad_top_m)).length() < 1e-15);
+        // Untilted: the exact identity, as before the tilt existed.
+        let (w, h) = world_of(&SceneParams::default());
+        assert_eq!(w.colliders[h.thumb_pad_collider].position().rotation, Rotation::IDENTITY);
+    }
+
+    #[test]
+    fn scene_object_starts_flush_on_the_tilted_pad_and_on_the_support() {
+        let tilt = [0.15, -0.1];
+        for shape in SHAPES {
+            let scene = scene_with(shape, tilt, 0.3);
+            let (mut w, h) = world_of(&scene);
+            let pad_rot = thumb_pad_rotation(tilt);
+            let b = &w.bodies[h.object];
+            let expect = arr(scene.thumb_pad_top_m) + pad_rot * Vector::new(0.002, -0.001, 0.012);
+            assert!((b.translation() - expect).length() < 1e-15, "{shape:?}");
+            assert!(angle(*b.rotation(), pad_rot * Rotation::from_rotation_z(0.3)) < 1e-12);
+            // Neither penetrating nor separated, from the pad nor from the support.
+            for other in [h.thumb_pad_collider, h.support_collider] {
+                let d = gap(&w, h.object_collider, other);
+                assert!(d.abs() < 1e-9, "{shape:?}: gap {d}");
+            }
+            // Resting: a few physics steps barely move it.
+            let start = w.bodies[h.object].translation();
+            let mut pipeline = PhysicsPipeline::new();
+            for _ in 0..20 {
+                w.step(&mut pipeline);
+            }
+            let moved = (w.bodies[h.object].translation() - start).length();
+            assert!(moved < 5e-4, "{shape:?} moved {moved} m");
+        }
+    }
+
+    #[test]
+    fn scene_default_object_holds_on_the_support_of_a_tilted_pad() {
+        let mut scene = SceneParams::default();
+        scene.thumb_pad_tilt_rad = [0.2, 0.2];
+        let (mut w, h) = world_of(&scene);
+        let start = w.bodies[h.object].translation();
+        let mut pipeline = PhysicsPipeline::new();
+        for _ in 0..200 {
+            w.step(&mut pipeline);
+        }
+        let moved = (w.bodies[h.object].translation() - start).length();
+        assert!(moved < 5e-4, "moved {moved} m in 0.2 s");
+        assert!(w.bodies[h.object].linvel().length() < 1e-3);
+    }
+
+    #[test]
+    fn scene_support_touches_the_lowest_point_under_any_gravity() {
+        // Gravity off the palm axes and a yawed, tilted box: the support map, not a per-shape rule.
+        let mut scene = scene_with(ObjectShape::Box, [0.1, 0.05], 0.5);
+        scene.gravity_m_per_s2 = [0.0, -8.0, -5.0];
+        let (w, h) = world_of(&scene);
+        let d = gap(&w, h.object_collider, h.support_collider);
+        assert!(d.abs() < 1e-9, "gap {d}");
+        // Without gravity there is no support.
+        scene.gravity_m_per_s2 = [0.0; 3];
+        let (w, h) = world_of(&scene);
+        assert!(!w.colliders[h.support_collider].is_enabled());
+    }
 }

@@ -10,7 +10,8 @@ use tendon_core::CoreError;
 /// Name of the format.
 pub const FORMAT: &str = "tendon_env.snapshot";
 /// Version of the format; bump it whenever a saved type changes shape.
-pub const VERSION: u32 = 1;
+/// 2: object yaw, thumb pad tilt, episode pad pose and plant model error.
+pub const VERSION: u32 = 2;
 
 #[derive(Serialize, Deserialize)]
 struct Header {
