@@ -20,6 +20,6 @@ pub mod snapshot;
 pub mod task;
 
 pub use params::{FailureParams, ObjectParams, ObjectShape, SceneParams, SimParams, TimingParams};
-pub use randomize::{EpisodeConfig, RandomizationParams};
+pub use randomize::{EpisodeConfig, PadPose, PlantError, RandomizationParams};
 pub use rapier_plant::RapierPlant;
 pub use sim::{AnyPlant, PlantKind, Readouts, Sim, Snapshot, StepOutput, TickTrace};

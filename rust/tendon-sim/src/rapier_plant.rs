@@ -176,6 +176,51 @@ impl RapierPlant {
         self.world.colliders.get(self.handles.support_collider).is_some_and(|c| c.is_enabled())
     }
 
+    /// The plant's routing R (with any plant model error; the controller has its own).
+    pub fn routing(&self) -> &Routing {
+        &self.routing
+    }
+
+    /// The plant's motor and spring parameters (with any plant model error).
+    pub fn actuation(&self) -> &ActuationParams {
+        &self.actuation
+    }
+
+    /// Applies the linear impulse `impulse_ns` [N·s] at the object's centre of mass now: its
+    /// momentum changes by exactly that (its velocity by impulse/m) and it is woken.
+    ///
+    /// # Errors
+    /// [`CoreError::InvalidParameter`] (field `impulse_ns`) for a non-finite entry.
+    pub fn apply_object_impulse(&mut self, impulse_ns: [f64; 3]) -> Result<(), CoreError> {
+        check_finite("impulse_ns", impulse_ns)?;
+        if let Some(b) = self.world.bodies.get_mut(self.handles.object) {
+            b.apply_impulse(Vector::new(impulse_ns[0], impulse_ns[1], impulse_ns[2]), true);
+        }
+        Ok(())
+    }
+
+    /// Sets a sustained external force `force_n` [N] on the object's centre of mass, replacing
+    /// the previous one; `[0, 0, 0]` removes it. rapier keeps user forces across physics steps
+    /// (they are part of the body, so snapshots keep them too) until reset.
+    ///
+    /// # Errors
+    /// [`CoreError::InvalidParameter`] (field `force_n`) for a non-finite entry.
+    pub fn set_object_force(&mut self, force_n: [f64; 3]) -> Result<(), CoreError> {
+        check_finite("force_n", force_n)?;
+        if let Some(b) = self.world.bodies.get_mut(self.handles.object) {
+            // `add_force` accumulates: clear first so that this replaces the previous force.
+            b.reset_forces(true);
+            b.add_force(Vector::new(force_n[0], force_n[1], force_n[2]), true);
+        }
+        Ok(())
+    }
+
+    /// The sustained external force on the object [N] (see [`Self::set_object_force`]).
+    pub fn object_force(&self) -> [f64; 3] {
+        let f = self.world.bodies[self.handles.object].user_force();
+        [f.x, f.y, f.z]
+    }
+
     /// Object pose (position [m], unit quaternion w, x, y, z) and velocity ([m/s], [rad/s]).
     pub fn object_state(&self) -> ([f64; 3], [f64; 4], [f64; 3], [f64; 3]) {
         let rb = &self.world.bodies[self.handles.object];
@@ -247,6 +292,13 @@ impl RapierPlant {
     }
 }
 
+fn check_finite(field: &str, v: [f64; 3]) -> Result<(), CoreError> {
+    match v.iter().find(|x| !x.is_finite()) {
+        Some(x) => Err(CoreError::InvalidParameter { field: field.into(), value: x.to_string(), reason: "must be finite".into() }),
+        None => Ok(()),
+    }
+}
+
 impl Plant for RapierPlant {
     fn measure(&self) -> Measurement {
         Measurement { q: self.q.clone(), qdot: self.qdot.clone(), tendon_forces: self.f_t.clone(), motor_velocity: self.theta_dot.clone(), tip_force: self.contact.force_n }
@@ -299,5 +351,56 @@ impl Plant for RapierPlant {
             self.check(tick)?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+    use crate::randomize::PlantError;
+
+    /// A plant whose routing radii differ from the nominal, at pretension.
+    fn perturbed() -> (RapierPlant, Routing) {
+        let nominal = SimParams::default();
+        let p = PlantError { routing_radii_scale: [1.2, 0.8, 1.1, 0.9, 1.3], ..PlantError::default() }.apply(&nominal);
+        let routing = p.core.routing().unwrap();
+        let f_t0 = routing.positive_null_vector() * p.core.tension.pretension_n;
+        (RapierPlant::new(&p, routing, &f_t0).unwrap(), nominal.core.routing().unwrap())
+    }
+
+    #[test]
+    fn rapier_plant_torques_on_the_links_are_its_own_routing_transposed() {
+        let (mut plant, nominal) = perturbed();
+        assert_ne!(plant.routing().matrix(), nominal.matrix());
+        // Unequal motor torques so that the tendon forces leave the null space.
+        let r = plant.actuation.motor.pulley_radius_m;
+        let tau_m = DVector::from_fn(plant.routing().tendons(), |i, _| (25.0 + 3.0 * i as f64) * r);
+        plant.advance(&tau_m, 0.001, 0).unwrap();
+        let tau = plant.routing().transpose() * &plant.f_pred;
+        assert!((&plant.tau - &tau).amax() < 1e-12);
+        // What rapier holds on the distal link (no child): its joint axis × τ₄.
+        let applied = plant.world.bodies[plant.handles.links[3]].user_torque();
+        let axis = sensing::joint_axis(&plant.world, &plant.handles, 3);
+        // The axis is read after the step, the torque was set before it (~0.2 mrad apart).
+        assert!(tau[3].abs() > 1e-6);
+        assert!((applied - axis * tau[3]).length() < 1e-3 * tau[3].abs(), "{applied:?} vs {:?}", axis * tau[3]);
+        let with_nominal = nominal.transpose() * &plant.f_pred;
+        assert!((with_nominal[3] - tau[3]).abs() > 0.05 * tau[3].abs(), "the nominal R would apply another torque");
+    }
+
+    #[test]
+    fn rapier_plant_object_force_persists_across_steps_and_is_replaced() {
+        let (mut plant, _) = perturbed();
+        plant.set_object_force([0.0, 0.0, 0.1]).unwrap();
+        let tau_m = plant.f_t.map(|f| f * plant.actuation.motor.pulley_radius_m);
+        for tick in 0..5 {
+            plant.advance(&tau_m, 0.001, tick).unwrap();
+            assert_eq!(plant.object_force(), [0.0, 0.0, 0.1], "rapier keeps user forces across steps");
+        }
+        plant.set_object_force([0.05, 0.0, 0.0]).unwrap();
+        assert_eq!(plant.object_force(), [0.05, 0.0, 0.0]);
+        plant.set_object_force([0.0; 3]).unwrap();
+        assert_eq!(plant.object_force(), [0.0; 3]);
     }
 }

@@ -418,8 +418,7 @@ mod tests {
 
     #[test]
     fn scene_default_object_holds_on_the_support_of_a_tilted_pad() {
-        let mut scene = SceneParams::default();
-        scene.thumb_pad_tilt_rad = [0.2, 0.2];
+        let scene = SceneParams { thumb_pad_tilt_rad: [0.2, 0.2], ..Default::default() };
         let (mut w, h) = world_of(&scene);
         let start = w.bodies[h.object].translation();
         let mut pipeline = PhysicsPipeline::new();

@@ -7,7 +7,9 @@ use nalgebra::{DVector, Vector3};
 use tendon_core::{Command, Controller, CoreError, Law, Measurement, PaperPlant, PaperPlantKind, Plant, Targets};
 
 use crate::params::SimParams;
-use crate::randomize::{EpisodeConfig, RandomizationParams};
+#[cfg(test)]
+use crate::params::ObjectShape;
+use crate::randomize::{EpisodeConfig, PlantError, RandomizationParams};
 use crate::rapier_plant::RapierPlant;
 
 /// Which plant the loop drives.
@@ -134,7 +136,9 @@ pub struct Readouts {
     pub motor_velocities: Vec<f64>,
     /// Tendon forces f_t [N].
     pub tendon_forces: Vec<f64>,
-    /// Joint torques τ = Rᵀf_t [N·m].
+    /// Joint torques τ = Rᵀf_t [N·m] with the controller's (nominal) R: what the controller
+    /// sees; with a plant model error the plant applies its own R_plantᵀf_t
+    /// ([`RapierPlant::joint_torques`]).
     pub joint_torques: [f64; 4],
     /// Fingertip position x [m] (rapier: the pad centre's pose; paper plants: x(q)).
     pub tip_position: [f64; 3],
@@ -187,17 +191,24 @@ pub struct Sim {
     frozen: Option<Readouts>,
 }
 
-fn build(params: &SimParams, law: Law, kind: PlantKind) -> Result<(Controller, AnyPlant), CoreError> {
+/// The controller from `params` (its nominal model) and the plant from `params` with
+/// `plant_error` applied: its own routing, spring and pretension. Without an error both models
+/// are computed the same way and are bit-identical.
+fn build(params: &SimParams, plant_error: &PlantError, law: Law, kind: PlantKind) -> Result<(Controller, AnyPlant), CoreError> {
     params.validate()?;
+    plant_error.validate()?;
     let controller = Controller::new(&params.core, law)?;
-    let routing = controller.routing().clone();
-    let f_t0 = controller.tension().pretension();
+    let plant_params = plant_error.apply(params);
+    // As `Controller::new` and its tension manager build R and f_t0 = f₀p, from the plant's
+    // parameters: the start posture is torque-free in the plant (Rᵀp = 0 for its own R).
+    let routing = plant_params.core.routing()?;
+    let f_t0 = routing.positive_null_vector() * plant_params.core.tension.pretension_n;
     let plant = match kind {
-        PlantKind::Rapier => AnyPlant::Rapier(Box::new(RapierPlant::new(params, routing, &f_t0)?)),
+        PlantKind::Rapier => AnyPlant::Rapier(Box::new(RapierPlant::new(&plant_params, routing, &f_t0)?)),
         PlantKind::PaperFree | PlantKind::PaperClamped => {
             let k = if kind == PlantKind::PaperFree { PaperPlantKind::Free } else { PaperPlantKind::Clamped };
-            let q0 = DVector::from_column_slice(&params.scene.start_posture_rad);
-            AnyPlant::Paper(Box::new(PaperPlant::new(k, routing, *controller.kinematics(), params.core.actuation, q0, f_t0)?))
+            let q0 = DVector::from_column_slice(&plant_params.scene.start_posture_rad);
+            AnyPlant::Paper(Box::new(PaperPlant::new(k, routing, *controller.kinematics(), plant_params.core.actuation, q0, f_t0)?))
         }
     };
     Ok((controller, plant))
@@ -207,7 +218,7 @@ impl Sim {
     /// Validates everything and builds the nominal episode.
     pub fn new(params: SimParams, randomization: RandomizationParams, law: Law, kind: PlantKind) -> Result<Self, CoreError> {
         randomization.validate()?;
-        let (controller, plant) = build(&params, law, kind)?;
+        let (controller, plant) = build(&params, &PlantError::default(), law, kind)?;
         let episode = EpisodeConfig::nominal(&params);
         Ok(Self { params: params.clone(), base: params, randomization, law, kind, controller, plant, episode, tick: 0, last: None, record: false, failed: None, frozen: None })
     }
@@ -221,7 +232,7 @@ impl Sim {
     /// Resets to a given episode.
     pub fn reset_with(&mut self, episode: EpisodeConfig) -> Result<(), CoreError> {
         let params = episode.apply(&self.base);
-        let (controller, plant) = build(&params, self.law, self.kind)?;
+        let (controller, plant) = build(&params, &episode.plant_error, self.law, self.kind)?;
         self.params = params;
         self.controller = controller;
         self.plant = plant;
@@ -285,6 +296,33 @@ impl Sim {
     pub fn set_support(&mut self, enabled: bool) {
         if let AnyPlant::Rapier(p) = &mut self.plant {
             p.set_support(enabled);
+        }
+    }
+
+    /// Applies the linear impulse `impulse_ns` [N·s] to the object now (a disturbance): its
+    /// momentum changes by exactly that.
+    ///
+    /// # Errors
+    /// [`CoreError::InvalidParameter`] for a non-finite entry (field `impulse_ns`), or on a
+    /// paper plant, which has no object (field `plant`): a disturbance is never silently lost.
+    pub fn apply_object_impulse(&mut self, impulse_ns: [f64; 3]) -> Result<(), CoreError> {
+        self.rapier_mut()?.apply_object_impulse(impulse_ns)
+    }
+
+    /// Sets a sustained external force `force_n` [N] on the object's centre of mass, acting on
+    /// every physics step (and kept by snapshots) until changed; `[0, 0, 0]` removes it. A reset
+    /// removes it too (the world is rebuilt).
+    ///
+    /// # Errors
+    /// As [`Self::apply_object_impulse`] (field `force_n` for a non-finite entry).
+    pub fn set_object_force(&mut self, force_n: [f64; 3]) -> Result<(), CoreError> {
+        self.rapier_mut()?.set_object_force(force_n)
+    }
+
+    fn rapier_mut(&mut self) -> Result<&mut RapierPlant, CoreError> {
+        match &mut self.plant {
+            AnyPlant::Rapier(p) => Ok(p),
+            AnyPlant::Paper(_) => Err(CoreError::InvalidParameter { field: "plant".into(), value: self.kind.as_str().into(), reason: "only the rapier plant has an object to disturb".into() }),
         }
     }
 
@@ -449,5 +487,244 @@ impl Sim {
     /// A sim from [`Self::to_snapshot_bytes`]; it continues bit-identically.
     pub fn from_snapshot_bytes(bytes: &[u8]) -> Result<Self, CoreError> {
         crate::snapshot::from_bytes("Sim", bytes)
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+mod tests {
+    use super::*;
+    use tendon_core::{DavidRadii, JointLaw, JointTargets};
+
+    const ERROR: PlantError = PlantError { routing_radii_scale: [1.1, 0.9, 1.05, 0.95, 1.2], tendon_stiffness_scale: 0.8, pretension_scale: 0.9 };
+
+    fn sim_with(params: SimParams, kind: PlantKind) -> Sim {
+        Sim::new(params, RandomizationParams::default(), Law::Joint(JointLaw::Torque), kind).unwrap()
+    }
+
+    /// Joint targets holding the start posture.
+    fn hold(sim: &Sim) -> Targets {
+        Targets::Joint(JointTargets::position(DVector::from_column_slice(&sim.params().scene.start_posture_rad)))
+    }
+
+    fn with_error(sim: &mut Sim, error: PlantError) {
+        let mut e = EpisodeConfig::nominal(sim.base_params());
+        e.plant_error = error;
+        sim.reset_with(e).unwrap();
+    }
+
+    fn no_gravity() -> SimParams {
+        let mut p = SimParams::default();
+        p.scene.gravity_m_per_s2 = [0.0; 3];
+        p
+    }
+
+    fn object_momentum(sim: &Sim) -> [f64; 3] {
+        let p = sim.rapier().unwrap();
+        let m = p.world().bodies[p.handles().object].mass();
+        sim.readouts().object_linear_velocity.map(|v| m * v)
+    }
+
+    fn field_of(e: CoreError) -> String {
+        match e {
+            CoreError::InvalidParameter { field, .. } => field,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn sim_plant_error_perturbs_the_plant_and_not_the_controller() {
+        let p = SimParams::default();
+        let mut sim = sim_with(p.clone(), PlantKind::Rapier);
+        with_error(&mut sim, ERROR);
+        let nominal = p.core.routing().unwrap();
+        assert_eq!(sim.controller().routing().matrix(), nominal.matrix(), "the controller keeps its nominal R exactly");
+        let plant = sim.rapier().unwrap();
+        let r0 = p.core.routing.radii;
+        let [k1, k2, k3, k4, k5] = ERROR.routing_radii_scale;
+        let scaled = DavidRadii { r1_m: r0.r1_m * k1, r2_m: r0.r2_m * k2, r3_m: r0.r3_m * k3, r4_m: r0.r4_m * k4, r5_m: r0.r5_m * k5 };
+        assert_eq!(*plant.routing().matrix(), scaled.matrix8(), "each radius scaled by its own factor");
+        assert_ne!(plant.routing().matrix(), nominal.matrix());
+        // Springs: the plant's scaled, the controller's (the episode's params) nominal.
+        assert_eq!(plant.actuation().spring.stiffness_n_per_m, p.core.actuation.spring.stiffness_n_per_m * 0.8);
+        assert_eq!(plant.actuation().spring.progressive_n_per_m2, p.core.actuation.spring.progressive_n_per_m2 * 0.8);
+        assert_eq!(sim.params().core.actuation, p.core.actuation);
+        // Pretension: the plant's tendons start at 0.9 f₀ along its own null vector.
+        let f0 = p.core.tension.pretension_n;
+        let expect = plant.routing().positive_null_vector() * (f0 * 0.9);
+        assert!((plant.tendon_forces() - &expect).amax() < 1e-9, "{} vs {expect}", plant.tendon_forces());
+        assert!(plant.joint_torques().amax() < 1e-9, "the start is torque-free in the plant");
+        assert_eq!(sim.controller().tension().pretension(), nominal.positive_null_vector() * f0);
+    }
+
+    #[test]
+    fn sim_plant_applies_its_own_routing_while_the_readouts_show_the_controllers() {
+        let mut sim = sim_with(SimParams::default(), PlantKind::Rapier);
+        with_error(&mut sim, ERROR);
+        let t = hold(&sim);
+        for _ in 0..3 {
+            sim.step(&t).unwrap();
+        }
+        let plant = sim.rapier().unwrap();
+        let f = plant.tendon_forces();
+        assert_eq!(plant.joint_torques(), plant.routing().transpose() * &f);
+        let nominal = sim.controller().routing().transpose() * &f;
+        let readout = sim.readouts().joint_torques;
+        assert!((0..4).all(|i| (readout[i] - nominal[i]).abs() < 1e-15));
+        assert!((plant.joint_torques() - nominal).amax() > 1e-4, "the model error shows in the torques");
+    }
+
+    #[test]
+    fn sim_without_plant_error_both_models_are_identical() {
+        for kind in [PlantKind::Rapier, PlantKind::PaperFree] {
+            let mut sim = sim_with(SimParams::default(), kind);
+            with_error(&mut sim, PlantError::default());
+            if let Some(plant) = sim.rapier() {
+                assert_eq!(plant.routing(), sim.controller().routing());
+                assert_eq!(*plant.actuation(), sim.params().core.actuation);
+            }
+            // (The spring's δ(f) → f(δ) round trip rounds.)
+            let m = sim.plant.measure();
+            assert!((m.tendon_forces - sim.controller().tension().pretension()).amax() < 1e-12);
+        }
+        // An invalid plant error is a typed error naming the field, not a panic.
+        let mut sim = sim_with(SimParams::default(), PlantKind::Rapier);
+        let mut e = EpisodeConfig::nominal(sim.base_params());
+        e.plant_error.tendon_stiffness_scale = 0.0;
+        assert_eq!(field_of(sim.reset_with(e).unwrap_err()), "episode.plant_error.tendon_stiffness_scale");
+    }
+
+    #[test]
+    fn sim_paper_plant_gets_the_plant_error_too() {
+        let mut sim = sim_with(SimParams::default(), PlantKind::PaperFree);
+        with_error(&mut sim, PlantError { pretension_scale: 0.5, ..PlantError::default() });
+        let f = sim.plant.measure().tendon_forces;
+        assert!((f - sim.controller().tension().pretension() * 0.5).amax() < 1e-12);
+    }
+
+    #[test]
+    fn sim_object_impulse_changes_the_momentum_by_exactly_the_impulse() {
+        let mut sim = sim_with(no_gravity(), PlantKind::Rapier);
+        // Away from the pad (+z) and along it.
+        let impulse = [0.0004, -0.0003, 0.001];
+        let before = object_momentum(&sim);
+        sim.apply_object_impulse(impulse).unwrap();
+        let after = object_momentum(&sim);
+        for i in 0..3 {
+            assert!((after[i] - before[i] - impulse[i]).abs() <= 1e-15, "axis {i}: {} vs {}", after[i] - before[i], impulse[i]);
+        }
+        // Free flight afterwards: nothing else acts on it (no gravity, no contact).
+        let t = hold(&sim);
+        sim.step(&t).unwrap();
+        let later = object_momentum(&sim);
+        assert!((0..3).all(|i| (later[i] - after[i]).abs() < 1e-15), "{later:?} vs {after:?}");
+    }
+
+    #[test]
+    fn sim_object_force_changes_the_momentum_by_force_times_time() {
+        let mut sim = sim_with(no_gravity(), PlantKind::Rapier);
+        let force = [0.01, -0.02, 0.05];
+        let t = hold(&sim);
+        let before = object_momentum(&sim);
+        sim.set_object_force(force).unwrap();
+        sim.step(&t).unwrap();
+        let dt = sim.params().timing.control_dt_s * sim.params().timing.ticks_per_step as f64;
+        assert!((dt - 0.02).abs() < 1e-15);
+        let after = object_momentum(&sim);
+        for i in 0..3 {
+            let (got, want) = (after[i] - before[i], force[i] * dt);
+            assert!((got - want).abs() <= 1e-9 * want.abs(), "axis {i}: {got} vs {want}");
+        }
+        assert_eq!(sim.rapier().unwrap().object_force(), force, "persists across steps");
+        // Removed: the velocity stays constant.
+        sim.set_object_force([0.0; 3]).unwrap();
+        let v = sim.readouts().object_linear_velocity;
+        sim.step(&t).unwrap();
+        let w = sim.readouts().object_linear_velocity;
+        assert!((0..3).all(|i| (w[i] - v[i]).abs() <= 1e-12 * v[i].abs()), "{w:?} vs {v:?}");
+        assert_eq!(sim.rapier().unwrap().object_force(), [0.0; 3]);
+        // Setting replaces (does not accumulate).
+        sim.set_object_force([0.1, 0.0, 0.0]).unwrap();
+        sim.set_object_force([0.0, 0.0, 0.2]).unwrap();
+        assert_eq!(sim.rapier().unwrap().object_force(), [0.0, 0.0, 0.2]);
+        // A reset rebuilds the world without it.
+        sim.reset(0).unwrap();
+        assert_eq!(sim.rapier().unwrap().object_force(), [0.0; 3]);
+    }
+
+    #[test]
+    fn sim_object_force_survives_snapshots_bit_identically() {
+        let mut sim = sim_with(SimParams::default(), PlantKind::Rapier);
+        let t = hold(&sim);
+        sim.set_object_force([0.02, 0.15, -0.05]).unwrap();
+        sim.apply_object_impulse([0.0, 0.0, 0.0002]).unwrap();
+        for _ in 0..3 {
+            sim.step(&t).unwrap();
+        }
+        let mut from_bytes = Sim::from_snapshot_bytes(&sim.to_snapshot_bytes().unwrap()).unwrap();
+        let snap = sim.snapshot();
+        let mut restored = sim_with(SimParams::default(), PlantKind::Rapier);
+        restored.restore(&snap);
+        let run = |s: &mut Sim| (0..5).map(|_| { s.step(&t).unwrap(); s.readouts() }).collect::<Vec<_>>();
+        let reference = run(&mut sim);
+        assert_eq!(from_bytes.rapier().unwrap().object_force(), [0.02, 0.15, -0.05]);
+        assert_eq!(run(&mut from_bytes), reference);
+        assert_eq!(run(&mut restored), reference);
+        // And the force acts: without it the object stays on its support.
+        let mut plain = sim_with(SimParams::default(), PlantKind::Rapier);
+        let r = (0..8).map(|_| { plain.step(&t).unwrap(); plain.readouts() }).last().unwrap();
+        assert_ne!(r.object_position, reference[4].object_position);
+    }
+
+    #[test]
+    fn sim_disturbances_are_typed_errors_on_paper_plants_and_for_bad_input() {
+        let mut paper = sim_with(SimParams::default(), PlantKind::PaperClamped);
+        assert_eq!(field_of(paper.apply_object_impulse([0.0, 0.0, 1.0]).unwrap_err()), "plant");
+        assert_eq!(field_of(paper.set_object_force([0.0; 3]).unwrap_err()), "plant");
+        let mut sim = sim_with(SimParams::default(), PlantKind::Rapier);
+        assert_eq!(field_of(sim.apply_object_impulse([f64::NAN, 0.0, 0.0]).unwrap_err()), "impulse_ns");
+        assert_eq!(field_of(sim.set_object_force([0.0, f64::INFINITY, 0.0]).unwrap_err()), "force_n");
+        assert_eq!(sim.rapier().unwrap().object_force(), [0.0; 3]);
+    }
+
+    #[test]
+    fn sim_reset_draws_and_applies_the_conditions_reproducibly() {
+        let r = RandomizationParams {
+            object_shapes: vec![ObjectShape::Capsule],
+            object_yaw_rad: Some([-0.4, 0.4]),
+            thumb_pad_offset_m: Some([-0.002, 0.002]),
+            thumb_pad_tilt_rad: Some([-0.1, 0.1]),
+            thumb_pad_friction: Some([0.6, 1.0]),
+            plant_routing_radii_scale: Some([0.9, 1.1]),
+            plant_tendon_stiffness_scale: Some([0.8, 1.2]),
+            plant_pretension_scale: Some([0.8, 1.2]),
+            ..Default::default()
+        };
+        let make = || Sim::new(SimParams::default(), r.clone(), Law::Joint(JointLaw::Torque), PlantKind::Rapier).unwrap();
+        let (mut a, mut b) = (make(), make());
+        a.reset(7).unwrap();
+        b.reset(7).unwrap();
+        let e = *a.episode();
+        assert_eq!(&e, b.episode());
+        let scene = &a.params().scene;
+        assert_eq!((scene.thumb_pad_tilt_rad, scene.thumb_pad_friction, scene.object.yaw_rad), (e.thumb_pad.tilt_rad, e.thumb_pad.friction, e.object.yaw_rad));
+        let plant = a.rapier().unwrap();
+        let pad = &plant.world().colliders[plant.handles().thumb_pad_collider];
+        assert_eq!(pad.friction(), e.thumb_pad.friction);
+        // (angle_between is an acos: resolves ~1e-8 rad.)
+        assert!(pad.position().rotation.angle_between(crate::scene::thumb_pad_rotation(e.thumb_pad.tilt_rad)) < 1e-7);
+        let obj = &plant.world().bodies[plant.handles().object];
+        assert!(obj.rotation().angle_between(crate::scene::object_start_rotation(e.thumb_pad.tilt_rad, e.object.yaw_rad)) < 1e-7);
+        assert!(e.thumb_pad.tilt_rad.iter().all(|v| *v != 0.0) && e.object.yaw_rad != 0.0);
+        assert_eq!(plant.actuation().spring.stiffness_n_per_m, SimParams::default().core.actuation.spring.stiffness_n_per_m * e.plant_error.tendon_stiffness_scale);
+        assert_eq!(a.controller().routing().matrix(), SimParams::default().core.routing().unwrap().matrix());
+        let t = hold(&a);
+        for _ in 0..5 {
+            a.step(&t).unwrap();
+            b.step(&t).unwrap();
+        }
+        assert_eq!(a.readouts(), b.readouts());
+        b.reset(8).unwrap();
+        assert_ne!(a.episode(), b.episode());
     }
 }

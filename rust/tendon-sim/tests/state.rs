@@ -19,6 +19,7 @@ fn randomized() -> RandomizationParams {
         tendon_stiffness_scale: Some([0.8, 1.2]),
         pretension_n: Some([20.0, 30.0]),
         routing_radii_scale: Some([0.95, 1.05]),
+        ..Default::default()
     }
 }
 
