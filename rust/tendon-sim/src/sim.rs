@@ -7,8 +7,6 @@ use nalgebra::{DVector, Vector3};
 use tendon_core::{Command, Controller, CoreError, Law, Measurement, PaperPlant, PaperPlantKind, Plant, Targets};
 
 use crate::params::SimParams;
-#[cfg(test)]
-use crate::params::ObjectShape;
 use crate::randomize::{EpisodeConfig, PlantError, RandomizationParams};
 use crate::rapier_plant::RapierPlant;
 
@@ -494,6 +492,7 @@ impl Sim {
 #[allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 mod tests {
     use super::*;
+    use crate::params::ObjectShape;
     use tendon_core::{DavidRadii, JointLaw, JointTargets};
 
     const ERROR: PlantError = PlantError { routing_radii_scale: [1.1, 0.9, 1.05, 0.95, 1.2], tendon_stiffness_scale: 0.8, pretension_scale: 0.9 };
