@@ -1,6 +1,7 @@
 """tendon_env: reinforcement-learning environments of the tendon-driven DLR David index finger.
 
-Importing the package registers ``tendon_env/Pinch-v1``, ``tendon_env/FingerJoint-v0`` and
+Importing the package registers ``tendon_env/Pinch-v1``, one ``tendon_env/Pinch<Tier>-v1`` per
+benchmark tier (``tendon_env.envs.pinch.TIER_IDS``), ``tendon_env/FingerJoint-v0`` and
 ``tendon_env/FingerCartesian-v0`` with Gymnasium.
 """
 
@@ -10,6 +11,7 @@ import gymnasium as gym
 
 from . import _core, control
 from .envs import FingerCartesianEnv, FingerJointEnv, PinchEnv, nominal_conditions
+from .envs.pinch import TIER_IDS
 from .errors import ConfigError, SimulationError, TendonEnvError
 from .vector import PinchVectorEnv, make_vec
 
@@ -18,6 +20,7 @@ __version__ = _core.__version__
 __all__ = [
     "PinchEnv",
     "nominal_conditions",
+    "TIER_IDS",
     "FingerJointEnv",
     "FingerCartesianEnv",
     "TendonEnvError",
@@ -38,6 +41,9 @@ def _register() -> None:
     ]:
         if name not in gym.registry:
             gym.register(id=name, entry_point=entry, vector_entry_point=vector, max_episode_steps=steps)
+    for tier, name in TIER_IDS.items():
+        if name not in gym.registry:
+            gym.register(id=name, entry_point="tendon_env.envs:PinchEnv", vector_entry_point="tendon_env.vector:PinchVectorEnv", max_episode_steps=250, kwargs={"tier": tier})
 
 
 _register()

@@ -9,7 +9,7 @@ from typing_extensions import Self, final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["CARTESIAN_LAWS", "JOINT_LAWS", "PLANTS", "Pinch", "PinchVector", "Sim", "Snapshot", "__version__", "cartesian_law", "combined_force_28", "distribute", "forward_kinematics", "generic_21", "jacobian", "jacobian_pinv", "joint_law", "position_17", "pretension", "readout_layout", "routing_matrix", "step_fields", "tendon_forces_9"]
+__all__ = ["CARTESIAN_LAWS", "JOINT_LAWS", "PLANTS", "Pinch", "PinchVector", "Sim", "Snapshot", "__version__", "cartesian_law", "combined_force_28", "distribute", "forward_kinematics", "generic_21", "jacobian", "jacobian_pinv", "joint_law", "position_17", "pinch_tier_overrides", "pinch_tiers", "pretension", "readout_layout", "routing_matrix", "step_fields", "tendon_forces_9"]
 
 __version__: Final[str]
 JOINT_LAWS: Final[list[str]]
@@ -96,6 +96,12 @@ def readout_layout(tendons: int) -> dict[str, tuple[int, int]]:
 def step_fields() -> list[str]:
     """Names of the step summary entries."""
 
+def pinch_tiers() -> list[tuple[str, str]]:
+    """The benchmark tiers of the pinch task: (name, description), easiest first."""
+
+def pinch_tier_overrides(name: str, sim_params: Any = None) -> dict[str, Any]:
+    """The keyword arguments that turn the default pinch task into tier ``name``."""
+
 def routing_matrix(params_json: str = "{}") -> npt.NDArray[np.float64]: ...
 def pretension(params_json: str = "{}") -> _F64: ...
 def forward_kinematics(q: _F64, params_json: str = "{}") -> _F64: ...
@@ -146,6 +152,9 @@ class Pinch:
     @property
     def thumb_pad_top_m(self) -> tuple[float, float, float]:
         """The thumb pad's top centre in the palm frame [m]: the origin of ``object_rel_pad``."""
+    @property
+    def tip_pad_radius_m(self) -> float:
+        """Radius of the fingertip pad, a sphere centred on the endpoint x [m]."""
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[_F32, dict[str, Any]]:
         """Resets to the next episode of the seed stream (restarted at ``seed`` if given; the
         first reset needs one). ``options`` fix single episode values (``ConfigError`` if invalid).

@@ -1,7 +1,7 @@
 """A scripted pinch on the agent's own interface (normalised x_d / f_d), using only the
 observation: approach the object from above, close until the fingertip touches it, then switch
-to force control — x_d held at the contact point, f_d along the pad normal at the episode's
-target grip force — and hold. This is the paper's intended use of endpoint control ("x_d is set
+to force control — x_d held at the contact point, f_d along the pad normal at the target grip
+force with an integral correction on the measured grip force — and hold. This is the paper's intended use of endpoint control ("x_d is set
 to x as soon as a stiff contact with friction is realized", Sect. IV).
 
 ``ScriptedPinch(env).predict(obs, state, episode_start)`` follows stable-baselines3's policy API,
@@ -32,28 +32,68 @@ def task_config(env: Any) -> dict[str, Any]:
 class ScriptedPinch:
     """The scripted grasp.
 
+    Approach: x_d above the object's (filtered) centre, descending fast until the fingertip is
+    ``slow_zone_m`` above where it will touch the object (its top: the object's centre is as
+    high above the thumb pad as the object is thick, whatever its shape), then at
+    ``approach_speed_m_s`` with at most ``lead_m`` ahead of the fingertip, until the fingertip has pressed for ``debounce``
+    steps in the slow zone (a filtered normal force above ``contact_force_n`` and above 3σ of
+    the sensor noise, learnt while the fingertip is far from everything and in the first steps:
+    noise alone does not trip it). Hold: x_d frozen at the contact point, f_d along −z at the target grip force the
+    observation shows now (it follows a force profile) plus an integral correction on the
+    measured grip force (``force_gain``: the plant's tendons and routing may differ from the
+    controller's model, so the commanded force is not the exerted one), limited to ±``max_correction``
+    of the target; while the object moves faster than ``slip_speed_m_s`` the grip presses
+    ``slip_boost`` harder (within the task's ±20 % band).
+
     Args:
         env: the env it acts on (single, vector or SB3 VecEnv), for its configuration (action
             boxes); None: the default Pinch-v1 configuration.
         sim_params: the env's tendon-sim parameters, if not the defaults (scene geometry).
-        approach_speed_m_s: how fast x_d descends towards the object [m/s].
-        contact_force_n: tip force along −z that counts as contact [N].
-        lead_m: how far x_d leads the fingertip during the approach [m].
+        approach_speed_m_s: how fast x_d descends in the last ``slow_zone_m`` above the
+            expected contact [m/s].
+        contact_force_n: filtered fingertip normal force that counts as contact [N].
+        lead_m: how far x_d leads the fingertip in the slow zone [m].
+        fast_speed_m_s: how fast x_d descends above the slow zone [m/s].
+        fast_lead_m: how far x_d leads the fingertip above the slow zone [m].
+        slow_zone_m: height above the expected contact (the object's top, estimated from its
+            centre's height above the thumb pad, plus the fingertip pad's radius) in which the
+            approach slows down [m].
+        debounce: consecutive steps above the contact force before holding [1].
+        filter_alpha: weight of the newest sample in the force and position filters [1].
+        force_gain: integral gain of the grip-force correction [1/step].
+        max_correction: bound of the correction, relative to the target [1].
+        slip_speed_m_s: object speed that counts as slipping [m/s].
+        slip_boost: relative extra grip while slipping [1].
     """
 
-    def __init__(self, env: Any = None, *, sim_params: dict[str, Any] | None = None, approach_speed_m_s: float = 0.015, contact_force_n: float = 0.3, lead_m: float = 0.002) -> None:
+    def __init__(self, env: Any = None, *, sim_params: dict[str, Any] | None = None, approach_speed_m_s: float = 0.015, contact_force_n: float = 0.3, lead_m: float = 0.002,
+                 fast_speed_m_s: float = 0.04, fast_lead_m: float = 0.006, slow_zone_m: float = 0.005, debounce: int = 2, filter_alpha: float = 0.5, force_gain: float = 0.1, max_correction: float = 0.5, slip_speed_m_s: float = 0.02, slip_boost: float = 0.1) -> None:
         from ._convert import plain
 
         self._task = _core.Pinch(plain(task_config(env)), plain(sim_params))
         self.layout = {f["name"]: slice(f["start"], f["stop"]) for f in self._task.observation_fields()}
         self.pad_top = np.asarray(self._task.thumb_pad_top_m, dtype=np.float64)
+        self.tip_radius = self._task.tip_pad_radius_m
         self.step_m = approach_speed_m_s * self._task.dt_s
+        self.fast_step_m = fast_speed_m_s * self._task.dt_s
         self.contact_force_n = contact_force_n
         self.lead_m = lead_m
+        self.fast_lead_m = fast_lead_m
+        self.slow_zone_m = slow_zone_m
+        self.debounce = debounce
+        self.alpha = filter_alpha
+        self.force_gain = force_gain
+        self.max_correction = max_correction
+        self.slip_speed = slip_speed_m_s
+        self.slip_boost = slip_boost
 
     def initial_state(self, n: int) -> dict[str, np.ndarray]:
-        """Per-env state: phase (0 approach, 1 hold) and the held x_d."""
-        return {"phase": np.zeros(n, dtype=np.int64), "x_d": np.full((n, 3), np.nan)}
+        """Per-env state: phase (0 approach, 1 hold), the held x_d, the filtered grip force and
+        object position, the steps in contact, the force correction and the force sensor's
+        noise power [N²]."""
+        return {"phase": np.zeros(n, dtype=np.int64), "x_d": np.full((n, 3), np.nan), "f_n": np.full(n, np.nan), "obj": np.full((n, 3), np.nan),
+                "touch": np.zeros(n, dtype=np.int64), "correction": np.zeros(n), "noise": np.zeros(n),
+                "steps": np.zeros(n, dtype=np.int64)}
 
     def to_action(self, x_d: np.ndarray, f_d: np.ndarray) -> np.ndarray:
         """SI targets (N, 3) → normalised actions (N, 6) by the task's inverse action map."""
@@ -69,25 +109,52 @@ class ScriptedPinch:
             state = self.initial_state(n)
         if episode_start is not None:
             start = np.atleast_1d(episode_start).astype(bool)
-            state["phase"][start] = 0
-            state["x_d"][start] = np.nan
-        tip, force = o[:, L["tip_position"]], o[:, L["tip_force"]]
-        obj = o[:, L["object_rel_pad"]] + self.pad_top
-        x_d = state["x_d"]
-        f_d = np.zeros((n, 3))
+            fresh_state = self.initial_state(int(start.sum()))
+            for k, v in fresh_state.items():
+                state[k][start] = v
+        tip, f_n_now = o[:, L["tip_position"]], -o[:, L["tip_force"]][:, 2]
+        obj_now = o[:, L["object_rel_pad"]] + self.pad_top
+        target = o[:, L["target_force"].start]
+        a = self.alpha
+        first = np.isnan(state["f_n"])
+        state["f_n"] = np.where(first, f_n_now, a * f_n_now + (1 - a) * state["f_n"])
+        state["obj"] = np.where(first[:, None], obj_now, a * obj_now + (1 - a) * state["obj"])
+        f_n, obj, x_d = state["f_n"], state["obj"], state["x_d"]
         approaching = state["phase"] == 0
-        touched = approaching & (force[:, 2] < -self.contact_force_n)
+        # Where the fingertip will touch: the object's top (its centre is as high above the pad
+        # as the object is thick along the pinch axis, whatever its shape) plus the pad radius.
+        contact_z = obj[:, 2] + (obj[:, 2] - self.pad_top[2]) + self.tip_radius
+        far = tip[:, 2] > contact_z + self.slow_zone_m
+        # The force sensor's noise, learnt while the fingertip is far from everything and in the
+        # first steps (it reads 0 N there): a contact must stand out of it (3σ of the filtered reading).
+        state["steps"] += 1
+        learn = approaching & (far | (state["steps"] <= 5))
+        state["noise"] = np.where(learn, 0.9 * state["noise"] + 0.1 * f_n_now**2, state["noise"])
+        threshold = np.maximum(self.contact_force_n, 3.0 * np.sqrt(state["noise"] * a / (2 - a)))
+        pressing = approaching & ~far & (f_n > threshold)
+        state["touch"] = np.where(pressing, state["touch"] + 1, 0)
+        touched = approaching & (state["touch"] >= self.debounce)
         state["phase"][touched] = 1
         x_d[touched] = tip[touched]  # freeze x_d at the contact
         still = state["phase"] == 0
         fresh = still & np.isnan(x_d[:, 2])
         x_d[fresh] = tip[fresh]
-        # Approach: above the object's centre, descending at a bounded lead ahead of the tip.
+        # Approach: above the object's centre, descending at a bounded lead ahead of the tip;
+        # fast until the slow zone above the expected contact height.
+        step = np.where(far, self.fast_step_m, self.step_m)
+        lead = np.where(far, self.fast_lead_m, self.lead_m)
         x_d[still, 0] = obj[still, 0]
         x_d[still, 1] = obj[still, 1]
-        x_d[still, 2] = np.maximum(x_d[still, 2] - self.step_m, tip[still, 2] - self.lead_m)
+        x_d[still, 2] = np.maximum(x_d[still, 2] - step[still], tip[still, 2] - lead[still])
         hold = state["phase"] == 1
-        f_d[hold, 2] = -o[hold, L["target_force"].start]
+        # Integral correction on the measured grip force, bounded relative to the target.
+        err = np.where(hold, target - f_n, 0.0)
+        bound = self.max_correction * target
+        state["correction"] = np.clip(state["correction"] + self.force_gain * err, -bound, bound)
+        slipping = np.linalg.norm(o[:, L["object_velocity"]], axis=1) > self.slip_speed
+        grip = target * (1 + self.slip_boost * slipping) + state["correction"]
+        f_d = np.zeros((n, 3))
+        f_d[hold, 2] = -np.maximum(grip[hold], 0.0)
         action = self.to_action(x_d, f_d)
         return (action[0] if single else action), state
 

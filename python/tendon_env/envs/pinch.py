@@ -21,7 +21,7 @@ from .._convert import plain
 from .._validation import check_choice, check_number
 from ..errors import ConfigError
 
-__all__ = ["PinchEnv", "nominal_conditions", "default_config", "observation_table", "spaces_of"]
+__all__ = ["PinchEnv", "nominal_conditions", "tier_overrides", "tier_table", "TIERS", "TIER_IDS", "default_config", "observation_table", "spaces_of"]
 
 
 def default_config() -> dict[str, Any]:
@@ -29,19 +29,51 @@ def default_config() -> dict[str, Any]:
     return _core.Pinch().config()
 
 
-def nominal_conditions(sim_params: dict[str, Any] | None = None) -> dict[str, tuple[float, float]]:
-    """Pinch keyword arguments that switch the randomisation off: object size, mass and
-    friction at the scene's nominal values (``scene.object`` of ``sim_params``, by default
-    tendon-sim's ``ObjectParams::default``), no start offset, nominal tendon stiffness. The target
-    grip force is still drawn from its range: it is the task's command, not a disturbance."""
-    obj = json.loads(_core.Sim(json.dumps(plain(sim_params or {}))).params_json())["scene"]["object"]
-    return {
-        "object_size_range_m": (obj["size_m"], obj["size_m"]),
-        "object_mass_range_kg": (obj["mass_kg"], obj["mass_kg"]),
-        "object_friction_range": (obj["friction"], obj["friction"]),
-        "object_offset_range_m": (0.0, 0.0),
-        "tendon_stiffness_scale_range": (1.0, 1.0),
-    }
+def nominal_conditions(sim_params: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The keyword arguments of the ``nominal`` tier: randomisation off (object size, mass and
+    friction at the scene's nominal values, ``scene.object`` of ``sim_params``; no start
+    offset; nominal tendon stiffness). The target grip force is still drawn from its range: it is
+    the task's command, not a disturbance."""
+    return tier_overrides("nominal", sim_params)
+
+
+def tier_overrides(tier: str, sim_params: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The keyword arguments that turn the default Pinch-v1 into benchmark tier ``tier`` (from the
+    Rust tiers, ``tendon_sim::task::tiers``); ``PinchEnv(tier=...)`` is the same task."""
+    return _core.pinch_tier_overrides(tier, None if sim_params is None else plain(sim_params))
+
+
+#: The benchmark tiers, easiest first, with what each adds (from Rust).
+TIERS: dict[str, str] = dict(_core.pinch_tiers())
+
+
+def _camel(tier: str) -> str:
+    return "".join(part.capitalize() for part in tier.split("_"))
+
+
+#: The Gymnasium id of each tier: ``default`` is ``tendon_env/Pinch-v1`` itself.
+TIER_IDS: dict[str, str] = {t: "tendon_env/Pinch-v1" if t == "default" else f"tendon_env/Pinch{_camel(t)}-v1" for t in TIERS}
+
+
+def _value(v: Any) -> str:
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_value(x) for x in v) + "]"
+    if isinstance(v, str):
+        return f'"{v}"'
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def tier_table() -> str:
+    """The markdown table of the tiers: id, what each adds, and the keyword arguments in which
+    it differs from the default (alphabetical) (generated from the Rust tiers; the README holds a copy)."""
+    rows = ["| tier | Gymnasium id | what it adds | keyword arguments (differences from ``default``) |", "|---|---|---|---|"]
+    for t, what in TIERS.items():
+        if t in ("hard", "default"):
+            kwargs = "those of the five tiers above, together" if t == "hard" else "—"
+        else:
+            kwargs = "<br>".join(f"``{k}={_value(v)}``" for k, v in tier_overrides(t).items())
+        rows.append(f"| ``{t}`` | ``{TIER_IDS[t]}`` | {what} | {kwargs} |")
+    return "\n".join(rows)
 
 
 def spaces_of(fields: list[dict[str, Any]]) -> tuple[dict[str, slice], spaces.Box]:
@@ -137,10 +169,32 @@ def _doc() -> str:
       ``fall_distance_m`` from its start); truncated at 250 steps (5 s) by the registered TimeLimit.
     - A diverging simulation raises ``tendon_env.SimulationError``; reset to continue.
 
+    ## Benchmark tiers
+
+    ``tier="<name>"`` (or the tier's Gymnasium id) starts from a tier; every other keyword argument
+    overrides single fields of it. Every condition is off in ``default``. Generated from the Rust
+    tiers:
+
+{tier_table()}
+
+    The conditions: ``object_shapes`` (drawn uniformly; ``"box"``, ``"cylinder"``, ``"sphere"``,
+    ``"capsule"``), ``object_yaw_range_rad`` (about the pinch axis); ``pad_offset_range_m``,
+    ``pad_tilt_range_rad``, ``pad_friction_range`` (the thumb pad's pose and friction);
+    ``force_profile_*`` (target changes during the hold: steps, or ramps of a drawn duration, to
+    targets drawn from ``target_force_range_n``; the ``target_force`` observation follows);
+    ``impulse_*``, ``pull_*`` and ``disturbance_window_s`` (Poisson impulses and sustained pulls
+    on the object, magnitude drawn per episode, directions uniform); ``noise_scale_range`` and
+    ``noise_std_*`` (Gaussian noise on joint angles and velocities, tendon forces, fingertip
+    force, object position and orientation), ``obs_latency_steps`` and ``action_latency_steps``
+    (delays in policy steps); ``plant_*_scale_range`` (the plant's routing radii, each drawn
+    independently, tendon stiffness and pretension differ from the controller's nominal model).
+    The reset info's ``conditions`` holds what was drawn (force profile, impulses, pulls, noise
+    scale, latencies); the step info's ``impulse_ns`` and ``pull_force_n`` what acted.
+
     ## Arguments
     All keyword-only, typed, with defaults (``tendon_env.envs.pinch.default_config()`` lists
     them); an unknown or invalid one raises ``ConfigError`` naming it: ``controller`` (a
-    Cartesian law name), ``object_shape`` (``"box"``/``"cylinder"``/``"sphere"``), the ranges, the
+    Cartesian law name), ``tier``, ``object_shape`` (``"box"``/``"cylinder"``/``"sphere"``/``"capsule"``), the ranges, the
     rules (``support_withdraw_time_s``, ``success_window_s``, ``slip_limit_m``,
     ``force_tolerance``, ...), the action boxes, the reward weights ``w_*``, ``sim_params`` (a
     dict of tendon-sim parameters), ``render_mode`` (``"rgb_array"``),

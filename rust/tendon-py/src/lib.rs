@@ -25,6 +25,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<task::PyPinchVector>()?;
     m.add_function(wrap_pyfunction!(sim::readout_layout, m)?)?;
     m.add_function(wrap_pyfunction!(sim::step_fields, m)?)?;
+    m.add_function(wrap_pyfunction!(task::pinch_tiers, m)?)?;
+    m.add_function(wrap_pyfunction!(task::pinch_tier_overrides, m)?)?;
     for f in [
         wrap_pyfunction!(control::routing_matrix, m)?,
         wrap_pyfunction!(control::pretension, m)?,

@@ -23,9 +23,11 @@ fn from_py<T: serde::de::DeserializeOwned + Default>(obj: Option<&Bound<'_, PyAn
     }
 }
 
+/// The task of the keyword arguments `config` (a `tier` key picks the tier they override).
 fn build(config: Option<&Bound<'_, PyAny>>, sim_params: Option<&Bound<'_, PyAny>>) -> PyResult<Pinch> {
-    let config: PinchConfig = from_py(config)?;
+    let table: tendon_sim::task::tiers::Table = from_py(config)?;
     let params: SimParams = from_py(sim_params)?;
+    let config: PinchConfig = tendon_sim::task::tiers::from_table(table, &params.scene.object).py()?;
     Pinch::new(config, params).py()
 }
 
@@ -61,6 +63,7 @@ fn reset_info<'py>(py: Python<'py>, task: &Pinch) -> PyResult<Bound<'py, PyDict>
     d.set_item("tip_force", PyArray1::from_slice(py, &r.tip_force))?;
     d.set_item("target_force_n", task.episode().target_force_n)?;
     d.set_item("episode", pythonize::pythonize(py, &task.episode().sim).map_err(|e| PyValueError::new_err(e.to_string()))?)?;
+    d.set_item("conditions", pythonize::pythonize(py, &task.episode().conditions).map_err(|e| PyValueError::new_err(e.to_string()))?)?;
     Ok(d)
 }
 
@@ -222,6 +225,12 @@ impl PyPinch {
     #[getter]
     fn thumb_pad_top_m(&self) -> [f64; 3] {
         self.env.task.sim().base_params().scene.thumb_pad_top_m
+    }
+
+    /// Radius of the fingertip pad, a sphere centred on the endpoint x [m].
+    #[getter]
+    fn tip_pad_radius_m(&self) -> f64 {
+        self.env.task.sim().base_params().scene.tip_pad_radius_m
     }
 
     /// The current episode as a dict.
@@ -435,4 +444,28 @@ impl PyPinchVector {
             PyArray1::from_vec(py, img.rgb).reshape([img.height, img.width, 3])
         })
     }
+}
+
+/// The benchmark tiers of the pinch task: (name, description) pairs, easiest first.
+#[pyfunction]
+pub fn pinch_tiers() -> Vec<(&'static str, &'static str)> {
+    tendon_sim::task::tiers::TIERS.iter().map(|t| (*t, tendon_sim::task::tiers::describe(t))).collect()
+}
+
+/// The keyword arguments that turn the default pinch task into tier `name` (the fields in which
+/// it differs, alphabetically); `sim_params` gives the nominal object of `nominal`.
+#[pyfunction]
+#[pyo3(signature = (name, sim_params=None))]
+pub fn pinch_tier_overrides<'py>(py: Python<'py>, name: &str, sim_params: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
+    guard(|| {
+        let params: SimParams = from_py(sim_params)?;
+        let object = &params.scene.object;
+        // The values as `config()` gives them (tuples for fixed-size arrays), for the keys that differ.
+        let full = pythonize::pythonize(py, &tendon_sim::task::tiers::tier(name, object).py()?).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let d = PyDict::new(py);
+        for (k, _) in tendon_sim::task::tiers::differences(name, object).py()? {
+            d.set_item(&k, full.get_item(&k)?)?;
+        }
+        Ok(d)
+    })
 }

@@ -17,8 +17,9 @@ pub enum ObjectShape {
     /// A cylinder of radius `size_m` and half-height `size_m`, axis along palm y.
     Cylinder,
     /// A capsule of radius `size_m` whose cylindrical part has half-length `size_m` (2·`size_m`
-    /// long, 4·`size_m` end to end), axis along palm y like the cylinder; its extent along
-    /// palm z (the pinch axis) is `size_m` like the other shapes'.
+    /// long, 4·`size_m` end to end), axis along palm x: it lies across gravity on the support
+    /// (standing on a round end it topples); its extent along palm z (the pinch axis) is
+    /// `size_m` like the other shapes'.
     Capsule,
 }
 

@@ -362,8 +362,8 @@ mod tests {
         let img = render(&world, &handles, &cam, W, H).unwrap();
         let object = centre(&world, handles.object_collider);
         assert_eq!(class_at(&img, &cam, object), Some(Part::Object));
-        // The capsule's long axis (local y, 4·size_m end to end): its upper cap is drawn too.
-        let cap = object + world.colliders.get(handles.object_collider).unwrap().position().rotation * Vector::new(0.0, 0.018, 0.0);
+        // The capsule's long axis (local x, 4·size_m end to end): its caps are drawn too.
+        let cap = object + world.colliders.get(handles.object_collider).unwrap().position().rotation * Vector::new(0.018, 0.0, 0.0);
         assert_eq!(class_at(&img, &cam, cap), Some(Part::Object));
         assert_eq!(class_at(&img, &cam, centre(&world, handles.tip_collider)), Some(Part::FingerTip));
     }

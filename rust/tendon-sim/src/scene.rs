@@ -112,13 +112,14 @@ pub fn object_half_height(shape: ObjectShape, size_m: f64) -> f64 {
     }
 }
 
-/// The object's collision shape in its own frame (cylinder and capsule axes along y).
+/// The object's collision shape in its own frame (cylinder axis along y, capsule axis along x).
 pub fn object_shape(shape: ObjectShape, size_m: f64) -> SharedShape {
     match shape {
         ObjectShape::Sphere => SharedShape::ball(size_m),
         ObjectShape::Box => SharedShape::cuboid(size_m, size_m, size_m),
         ObjectShape::Cylinder => SharedShape::cylinder(size_m, size_m),
-        ObjectShape::Capsule => SharedShape::capsule_y(size_m, size_m),
+        // Lying across gravity on the support: a capsule standing on its round end topples.
+        ObjectShape::Capsule => SharedShape::capsule_x(size_m, size_m),
     }
 }
 
@@ -335,10 +336,10 @@ mod tests {
                     assert_eq!((cy.radius, cy.half_height), (s, s));
                 }
                 ObjectShape::Capsule => {
-                    // Axis along local y, which is palm y in the unrotated start pose.
+                    // Axis along local x, which is palm x in the unrotated start pose.
                     let cap = c.as_capsule().unwrap();
                     assert_eq!((cap.radius, cap.half_height()), (s, s));
-                    assert_eq!((cap.segment.a, cap.segment.b), (Vector::new(0.0, -s, 0.0), Vector::new(0.0, s, 0.0)));
+                    assert_eq!((cap.segment.a, cap.segment.b), (Vector::new(-s, 0.0, 0.0), Vector::new(s, 0.0, 0.0)));
                 }
             }
             assert_eq!(*w.bodies[h.object].rotation(), Rotation::IDENTITY);
@@ -354,9 +355,12 @@ mod tests {
                 let e = extent_along(&sh, Rotation::from_rotation_z(yaw), Vector::Z).unwrap();
                 assert!((e - object_half_height(shape, 0.01)).abs() < 1e-15, "{shape:?} yaw {yaw}: {e}");
             }
-            // Down along palm −y: the capsule reaches its full half-length plus radius.
+            // Down along palm −y every shape reaches `size`; along x the capsule reaches its
+            // half-length plus radius.
             let down = extent_along(&sh, Rotation::IDENTITY, -Vector::Y).unwrap();
-            assert_eq!(down, if shape == ObjectShape::Capsule { 0.02 } else { 0.01 });
+            assert!((down - 0.01).abs() < 1e-15, "{shape:?}: {down}");
+            let along = extent_along(&sh, Rotation::IDENTITY, Vector::X).unwrap();
+            assert!((along - if shape == ObjectShape::Capsule { 0.02 } else { 0.01 }).abs() < 1e-15, "{shape:?}: {along}");
         }
         // A box rotated 45° about z reaches its half-diagonal along x.
         let e = extent_along(&object_shape(ObjectShape::Box, 0.01), Rotation::from_rotation_z(std::f64::consts::FRAC_PI_4), Vector::X).unwrap();
@@ -393,13 +397,16 @@ mod tests {
     fn scene_object_starts_flush_on_the_tilted_pad_and_on_the_support() {
         let tilt = [0.15, -0.1];
         for shape in SHAPES {
-            let scene = scene_with(shape, tilt, 0.3);
+            // A yawed capsule rests on a round end and rolls down to lie on its side: unyawed
+            // here, as every shape must rest still.
+            let yaw = if shape == ObjectShape::Capsule { 0.0 } else { 0.3 };
+            let scene = scene_with(shape, tilt, yaw);
             let (mut w, h) = world_of(&scene);
             let pad_rot = thumb_pad_rotation(tilt);
             let b = &w.bodies[h.object];
             let expect = arr(scene.thumb_pad_top_m) + pad_rot * Vector::new(0.002, -0.001, 0.012);
             assert!((b.translation() - expect).length() < 1e-15, "{shape:?}");
-            assert!(angle(*b.rotation(), pad_rot * Rotation::from_rotation_z(0.3)) < 1e-12);
+            assert!(angle(*b.rotation(), pad_rot * Rotation::from_rotation_z(yaw)) < 1e-12);
             // Neither penetrating nor separated, from the pad nor from the support.
             for other in [h.thumb_pad_collider, h.support_collider] {
                 let d = gap(&w, h.object_collider, other);

@@ -161,9 +161,9 @@ fn a_reset_with_the_same_seed_gives_the_same_episode_and_other_seeds_differ() {
     let mut env = Episodic::new(task());
     assert!(env.reset(None, &PinchOptions::default()).is_err(), "the first reset needs a seed");
     env.reset(Some(9), &PinchOptions::default()).unwrap();
-    let a = *env.task.episode();
+    let a = env.task.episode().clone();
     env.reset(None, &PinchOptions::default()).unwrap();
-    let b = *env.task.episode();
+    let b = env.task.episode().clone();
     env.reset(Some(9), &PinchOptions::default()).unwrap();
     assert_eq!(*env.task.episode(), a);
     assert_ne!(a, b);

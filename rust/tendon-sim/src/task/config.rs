@@ -25,7 +25,40 @@ pub mod limits {
     pub const TARGET_FORCE_N: Range = [0.1, 8.0];
     /// Scale of the tendon stiffness [1].
     pub const TENDON_STIFFNESS_SCALE: Range = [0.1, 10.0];
+    /// Object yaw about the pinch axis (palm z) [rad].
+    pub const OBJECT_YAW_RAD: Range = [-std::f64::consts::PI, std::f64::consts::PI];
+    /// Thumb pad position jitter, each of x, y, z [m].
+    pub const PAD_OFFSET_M: Range = [-0.005, 0.005];
+    /// Thumb pad tilt about palm x and about palm y [rad].
+    pub const PAD_TILT_RAD: Range = [-0.3, 0.3];
+    /// Thumb pad friction coefficient [1].
+    pub const PAD_FRICTION: Range = [0.01, 3.0];
+    /// Target changes of a force profile [1].
+    pub const FORCE_CHANGES: [u32; 2] = [0, 10];
+    /// Times of the profile's changes and of disturbances [s].
+    pub const EPISODE_TIME_S: Range = [0.0, 1e4];
+    /// Ramp duration of a profile change [s].
+    pub const RAMP_S: Range = [0.0, 5.0];
+    /// Mean rate of random events (impulses, pulls) [1/s].
+    pub const EVENT_RATE_HZ: Range = [0.0, 50.0];
+    /// Impulse magnitude [N·s] (0.1 N·s gives a 30 g object 3.3 m/s).
+    pub const IMPULSE_NS: Range = [0.0, 0.1];
+    /// Sustained pull magnitude [N].
+    pub const PULL_N: Range = [0.0, 20.0];
+    /// Sustained pull duration [s].
+    pub const PULL_S: Range = [0.0, 5.0];
+    /// Scale of the sensor noise standard deviations [1].
+    pub const NOISE_SCALE: Range = [0.0, 10.0];
+    /// A base sensor noise standard deviation [unit of the sensor].
+    pub const NOISE_STD: Range = [0.0, 10.0];
+    /// Observation and action latency [policy steps].
+    pub const LATENCY_STEPS: [u32; 2] = [0, 10];
+    /// Scale of a plant parameter against the controller's nominal model [1].
+    pub const PLANT_SCALE: Range = [0.5, 1.5];
 }
+
+/// The object shapes a task can draw.
+pub const ALL_SHAPES: [ObjectShape; 4] = [ObjectShape::Box, ObjectShape::Cylinder, ObjectShape::Sphere, ObjectShape::Capsule];
 
 /// Every parameter of the pinch task. Missing keys take their defaults; unknown keys are
 /// rejected. The names are the keyword arguments of `tendon_env/Pinch-v1`.
@@ -83,6 +116,63 @@ pub struct PinchConfig {
     pub w_excess_force: f64,
     /// Penalty for dropping the object (once).
     pub w_drop: f64,
+
+    // ---- Benchmark conditions: each is off at its default. ----
+    /// Shapes drawn uniformly per episode; empty: always `object_shape`.
+    pub object_shapes: Vec<ObjectShape>,
+    /// Object yaw about the pinch axis (palm z) at the start [rad].
+    pub object_yaw_range_rad: Range,
+    /// Thumb pad position jitter, each of x, y, z drawn per episode [m].
+    pub pad_offset_range_m: Range,
+    /// Thumb pad tilt about palm x and about palm y, each drawn per episode [rad].
+    pub pad_tilt_range_rad: Range,
+    /// Thumb pad friction coefficient drawn per episode (overrides `scene.thumb_pad_friction`) [1].
+    pub pad_friction_range: Range,
+    /// Number of target-force changes during the hold, drawn per episode [1].
+    pub force_profile_changes: [u32; 2],
+    /// Window in which the changes start (uniform, sorted) [s].
+    pub force_profile_window_s: Range,
+    /// Duration of each change's linear ramp to its new target, drawn per change (0: a step) [s];
+    /// the new targets are drawn from `target_force_range_n`.
+    pub force_profile_ramp_range_s: Range,
+    /// Window in which disturbances act on the object [s] (the hold: after the support withdraws).
+    pub disturbance_window_s: Range,
+    /// Mean rate of random impulses on the object (a Poisson process) [1/s].
+    pub impulse_rate_hz: f64,
+    /// Magnitude of the impulses, drawn per episode; directions uniform on the sphere [N·s].
+    pub impulse_range_ns: Range,
+    /// Mean rate at which sustained pulls start (a Poisson process) [1/s].
+    pub pull_rate_hz: f64,
+    /// Magnitude of the pulls, drawn per episode; directions uniform on the sphere [N].
+    pub pull_range_n: Range,
+    /// Duration of each pull [s].
+    pub pull_duration_range_s: Range,
+    /// Scale of the sensor noise, drawn per episode: Gaussian noise of `noise_scale · noise_std_*`
+    /// on each sensed value [1].
+    pub noise_scale_range: Range,
+    /// Noise standard deviation of the joint angles at scale 1 [rad].
+    pub noise_std_q_rad: f64,
+    /// ... of the joint velocities [rad/s].
+    pub noise_std_qdot_rad_per_s: f64,
+    /// ... of the tendon forces [N].
+    pub noise_std_tendon_force_n: f64,
+    /// ... of each component of the fingertip force [N].
+    pub noise_std_tip_force_n: f64,
+    /// ... of each component of the object position [m].
+    pub noise_std_object_position_m: f64,
+    /// ... of each component of the object orientation quaternion (renormalised) [1].
+    pub noise_std_object_orientation: f64,
+    /// Observation latency drawn per episode: an observation shows the sensors k steps ago [policy steps].
+    pub obs_latency_steps: [u32; 2],
+    /// Action latency drawn per episode: an action acts k steps after it is sent [policy steps].
+    pub action_latency_steps: [u32; 2],
+    /// The plant's routing radii R₁…R₅, each scaled by a draw from this range; the controller
+    /// keeps the nominal R [1].
+    pub plant_routing_radii_scale_range: Range,
+    /// Scale of the plant's tendon stiffness against the controller's model [1].
+    pub plant_tendon_stiffness_scale_range: Range,
+    /// Scale of the plant's tendon pretension at reset against the controller's f₀ [1].
+    pub plant_pretension_scale_range: Range,
 }
 
 impl Default for PinchConfig {
@@ -113,6 +203,32 @@ impl Default for PinchConfig {
             w_saturation: 0.5,
             w_excess_force: 0.5,
             w_drop: 10.0,
+            object_shapes: Vec::new(),
+            object_yaw_range_rad: [0.0, 0.0],
+            pad_offset_range_m: [0.0, 0.0],
+            pad_tilt_range_rad: [0.0, 0.0],
+            pad_friction_range: [1.0, 1.0],
+            force_profile_changes: [0, 0],
+            force_profile_window_s: [1.5, 3.5],
+            force_profile_ramp_range_s: [0.0, 0.0],
+            disturbance_window_s: [1.2, 5.0],
+            impulse_rate_hz: 0.0,
+            impulse_range_ns: [0.0, 0.0],
+            pull_rate_hz: 0.0,
+            pull_range_n: [0.0, 0.0],
+            pull_duration_range_s: [0.2, 0.5],
+            noise_scale_range: [0.0, 0.0],
+            noise_std_q_rad: 0.005,
+            noise_std_qdot_rad_per_s: 0.05,
+            noise_std_tendon_force_n: 0.5,
+            noise_std_tip_force_n: 0.2,
+            noise_std_object_position_m: 0.001,
+            noise_std_object_orientation: 0.01,
+            obs_latency_steps: [0, 0],
+            action_latency_steps: [0, 0],
+            plant_routing_radii_scale_range: [1.0, 1.0],
+            plant_tendon_stiffness_scale_range: [1.0, 1.0],
+            plant_pretension_scale_range: [1.0, 1.0],
         }
     }
 }
@@ -133,6 +249,10 @@ pub struct PinchOptions {
     pub target_force_n: Option<f64>,
     /// Scale of the tendon stiffness [1].
     pub tendon_stiffness_scale: Option<f64>,
+    /// Object shape.
+    pub object_shape: Option<ObjectShape>,
+    /// Object yaw about the pinch axis [rad].
+    pub object_yaw_rad: Option<f64>,
 }
 
 /// An invalid value of `field`.
@@ -157,6 +277,16 @@ fn check_range(field: &str, r: Range, within: Range) -> Result<(), CoreError> {
     Ok(())
 }
 
+fn check_count(field: &str, r: [u32; 2], [lo, hi]: [u32; 2]) -> Result<(), CoreError> {
+    if r[0] > r[1] {
+        return Err(invalid(field, format!("{r:?}"), "low exceeds high"));
+    }
+    if r[0] < lo || r[1] > hi {
+        return Err(invalid(field, format!("{r:?}"), format!("must lie in [{lo}, {hi}]")));
+    }
+    Ok(())
+}
+
 fn check_positive(field: &str, v: f64) -> Result<(), CoreError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
@@ -175,10 +305,10 @@ fn check_weight(field: &str, v: f64) -> Result<(), CoreError> {
 
 impl PinchConfig {
     /// Parses TOML (missing keys default, unknown keys rejected) and validates.
+    /// A `tier = "..."` key starts from that tier ([`super::tiers`]).
     pub fn from_toml_str(text: &str) -> Result<Self, CoreError> {
-        let c: Self = deserialize(toml::Deserializer::parse(text).map_err(|e| CoreError::ConfigParse { message: e.to_string() })?)?;
-        c.validate()?;
-        Ok(c)
+        let table: toml::Table = text.parse().map_err(|e: toml::de::Error| CoreError::ConfigParse { message: e.to_string() })?;
+        super::tiers::from_table(table, &crate::params::ObjectParams::default())
     }
 
     /// The controller law.
@@ -213,7 +343,54 @@ impl PinchConfig {
         for (name, w) in self.weights() {
             check_weight(&format!("w_{name}"), w)?;
         }
+        self.validate_conditions()
+    }
+
+    /// Validates the benchmark conditions.
+    fn validate_conditions(&self) -> Result<(), CoreError> {
+        use limits::*;
+        check_range("object_yaw_range_rad", self.object_yaw_range_rad, OBJECT_YAW_RAD)?;
+        check_range("pad_offset_range_m", self.pad_offset_range_m, PAD_OFFSET_M)?;
+        check_range("pad_tilt_range_rad", self.pad_tilt_range_rad, PAD_TILT_RAD)?;
+        check_range("pad_friction_range", self.pad_friction_range, PAD_FRICTION)?;
+        check_count("force_profile_changes", self.force_profile_changes, FORCE_CHANGES)?;
+        check_range("force_profile_window_s", self.force_profile_window_s, EPISODE_TIME_S)?;
+        check_range("force_profile_ramp_range_s", self.force_profile_ramp_range_s, RAMP_S)?;
+        check_range("disturbance_window_s", self.disturbance_window_s, EPISODE_TIME_S)?;
+        check_in("impulse_rate_hz", self.impulse_rate_hz, EVENT_RATE_HZ)?;
+        check_range("impulse_range_ns", self.impulse_range_ns, IMPULSE_NS)?;
+        check_in("pull_rate_hz", self.pull_rate_hz, EVENT_RATE_HZ)?;
+        check_range("pull_range_n", self.pull_range_n, PULL_N)?;
+        check_range("pull_duration_range_s", self.pull_duration_range_s, PULL_S)?;
+        check_range("noise_scale_range", self.noise_scale_range, NOISE_SCALE)?;
+        for (name, v) in self.noise_stds() {
+            check_in(name, v, NOISE_STD)?;
+        }
+        check_count("obs_latency_steps", self.obs_latency_steps, LATENCY_STEPS)?;
+        check_count("action_latency_steps", self.action_latency_steps, LATENCY_STEPS)?;
+        check_range("plant_routing_radii_scale_range", self.plant_routing_radii_scale_range, PLANT_SCALE)?;
+        check_range("plant_tendon_stiffness_scale_range", self.plant_tendon_stiffness_scale_range, PLANT_SCALE)?;
+        check_range("plant_pretension_scale_range", self.plant_pretension_scale_range, PLANT_SCALE)?;
+        let mut seen = Vec::new();
+        for s in &self.object_shapes {
+            if seen.contains(s) {
+                return Err(invalid("object_shapes", format!("{s:?}").to_lowercase(), "lists a shape twice"));
+            }
+            seen.push(*s);
+        }
         Ok(())
+    }
+
+    /// The base noise standard deviations by field name.
+    pub fn noise_stds(&self) -> [(&'static str, f64); 6] {
+        [
+            ("noise_std_q_rad", self.noise_std_q_rad),
+            ("noise_std_qdot_rad_per_s", self.noise_std_qdot_rad_per_s),
+            ("noise_std_tendon_force_n", self.noise_std_tendon_force_n),
+            ("noise_std_tip_force_n", self.noise_std_tip_force_n),
+            ("noise_std_object_position_m", self.noise_std_object_position_m),
+            ("noise_std_object_orientation", self.noise_std_object_orientation),
+        ]
     }
 
     /// The reward weights by term name, in the order of the reward terms.
@@ -231,6 +408,7 @@ impl PinchOptions {
             ("object_friction", self.object_friction, limits::OBJECT_FRICTION),
             ("target_force_n", self.target_force_n, limits::TARGET_FORCE_N),
             ("tendon_stiffness_scale", self.tendon_stiffness_scale, limits::TENDON_STIFFNESS_SCALE),
+            ("object_yaw_rad", self.object_yaw_rad, limits::OBJECT_YAW_RAD),
         ];
         for (name, v, within) in scalar {
             if let Some(v) = v {
@@ -258,6 +436,8 @@ where
         // serde names an unknown field in its message and not in the path (the path is its parent).
         let field = match message.strip_prefix("unknown field `").and_then(|m| m.split('`').next()) {
             Some(name) if path == "." || path.is_empty() => name.to_string(),
+            // Some deserializers (a TOML value) already put the unknown key in the path.
+            Some(name) if path == name || path.ends_with(&format!(".{name}")) => path,
             Some(name) => format!("{path}.{name}"),
             None => path,
         };

@@ -10,7 +10,9 @@
 //! [`vector::VecEnv`] (threads, seeding, autoreset, time limit) works for any task, and
 //! [`Episodic`] gives a single env the same seeding.
 
+pub mod conditions;
 pub mod config;
+pub mod tiers;
 pub mod layout;
 pub mod pinch;
 pub mod vector;

@@ -11,6 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use tendon_core::{CartesianTargets, CoreError, Law, Targets};
 
+use super::conditions::{draw_shape_index, ActionLine, EpisodeConditions, Sensors};
 use super::config::{PinchConfig, PinchOptions};
 use super::layout::{Field, InfoRecord, InfoValue, InfoVisitor, Layout, ObsSink};
 use super::{Task, Transition};
@@ -22,12 +23,14 @@ use crate::sim::{PlantKind, Readouts, Sim, StepOutput};
 pub const REWARD_TERMS: [&str; 6] = ["approach", "force", "hold", "saturation", "excess_force", "drop"];
 
 /// What is drawn for one episode.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PinchEpisode {
-    /// The simulated scene's episode (object, tendon stiffness, ...).
+    /// The simulated scene's episode (object, thumb pad, tendon stiffness, plant error, ...).
     pub sim: EpisodeConfig,
-    /// Target grip force [N].
+    /// Target grip force at the start [N] (the force profile changes it during the hold).
     pub target_force_n: f64,
+    /// What acts during the episode: force profile, disturbances, sensor noise and latency.
+    pub conditions: EpisodeConditions,
 }
 
 /// The per-step info of the pinch task.
@@ -55,6 +58,10 @@ pub struct PinchInfo {
     pub torque_scaled_ticks: i64,
     /// Largest tendon force of the step [N].
     pub peak_tendon_force_n: f64,
+    /// Magnitude of the impulse applied to the object at the start of the step [N·s].
+    pub impulse_ns: f64,
+    /// Magnitude of the sustained pull on the object during the step [N].
+    pub pull_force_n: f64,
 }
 
 const REWARD_KEYS: [&str; 6] = ["reward_approach", "reward_force", "reward_hold", "reward_saturation", "reward_excess_force", "reward_drop"];
@@ -74,14 +81,23 @@ impl InfoRecord for PinchInfo {
         v.entry("tendon_range_ticks", InfoValue::Int(self.tendon_range_ticks));
         v.entry("torque_scaled_ticks", InfoValue::Int(self.torque_scaled_ticks));
         v.entry("peak_tendon_force_n", InfoValue::F64(self.peak_tendon_force_n));
+        v.entry("impulse_ns", InfoValue::F64(self.impulse_ns));
+        v.entry("pull_force_n", InfoValue::F64(self.pull_force_n));
     }
 }
 
-/// Per-episode state of the rules.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+/// Per-episode state of the rules and of the conditions.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 struct State {
     steps: u64,
+    /// The last action the agent sent (it may act later: action latency).
     prev_action: [f64; 6],
+    /// The actions in flight.
+    actions: ActionLine,
+    /// Noisy, delayed sensors (None: ideal ones, the observation shows the readouts).
+    sensors: Option<Sensors>,
+    /// The sustained force on the object now [N].
+    pull_n: [f64; 3],
     start_object: [f64; 3],
     /// Where the object was when the support withdrew.
     pinched_at: Option<[f64; 3]>,
@@ -148,9 +164,16 @@ impl Pinch {
             object_friction: Some(config.object_friction_range),
             object_offset_m: Some(config.object_offset_range_m),
             tendon_stiffness_scale: Some(config.tendon_stiffness_scale_range),
+            object_yaw_rad: Some(config.object_yaw_range_rad),
+            thumb_pad_offset_m: Some(config.pad_offset_range_m),
+            thumb_pad_tilt_rad: Some(config.pad_tilt_range_rad),
+            thumb_pad_friction: Some(config.pad_friction_range),
+            plant_routing_radii_scale: Some(config.plant_routing_radii_scale_range),
+            plant_tendon_stiffness_scale: Some(config.plant_tendon_stiffness_scale_range),
+            plant_pretension_scale: Some(config.plant_pretension_scale_range),
             ..Default::default()
         };
-        let mut episode = PinchEpisode { sim: EpisodeConfig::nominal(p), target_force_n: config.target_force_range_n[0] };
+        let mut episode = PinchEpisode { sim: EpisodeConfig::nominal(p), target_force_n: config.target_force_range_n[0], conditions: EpisodeConditions::default() };
         episode.sim.object.shape = config.object_shape;
         let mut task = Self {
             pad_top_m: p.scene.thumb_pad_top_m,
@@ -162,7 +185,7 @@ impl Pinch {
             sim,
             randomization,
             layout: Layout::default(),
-            episode,
+            episode: episode.clone(),
             state: State::default(),
         };
         task.reset_to(episode)?;
@@ -229,23 +252,47 @@ impl Pinch {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut sim = self.randomization.sample_with(self.sim.base_params(), &mut rng);
         let mut target = draw_range(&mut rng, self.config.target_force_range_n);
+        // The conditions after Pinch-v1's draws, each from its own stream of the seed.
+        self.randomization.sample_conditions(&mut sim, seed);
+        let shapes = &self.config.object_shapes;
+        if !shapes.is_empty() {
+            sim.object.shape = shapes[draw_shape_index(seed, shapes.len())];
+        }
         let o = &mut sim.object;
+        o.shape = options.object_shape.unwrap_or(o.shape);
+        o.yaw_rad = options.object_yaw_rad.unwrap_or(o.yaw_rad);
         o.size_m = options.object_size_m.unwrap_or(o.size_m);
         o.mass_kg = options.object_mass_kg.unwrap_or(o.mass_kg);
         o.friction = options.object_friction.unwrap_or(o.friction);
         o.offset_m = options.object_offset_m.unwrap_or(o.offset_m);
         sim.tendon_stiffness_scale = options.tendon_stiffness_scale.unwrap_or(sim.tendon_stiffness_scale);
         target = options.target_force_n.unwrap_or(target);
-        Ok(PinchEpisode { sim, target_force_n: target })
+        Ok(PinchEpisode { sim, target_force_n: target, conditions: EpisodeConditions::draw(&self.config, seed) })
     }
 
     /// Starts `episode`.
     pub fn reset_to(&mut self, episode: PinchEpisode) -> Result<(), CoreError> {
         self.sim.reset_with(episode.sim)?;
-        self.episode = episode;
         self.last = self.sim.readouts();
-        self.state = State { start_object: self.last.object_position, ..State::default() };
+        let e = &episode.conditions;
+        self.state = State {
+            start_object: self.last.object_position,
+            actions: ActionLine::new(e.action_latency_steps),
+            sensors: (!e.ideal_sensing()).then(|| Sensors::new(&self.config, e, &self.last)),
+            ..State::default()
+        };
+        self.episode = episode;
         Ok(())
+    }
+
+    /// The target grip force now (the force profile at the current time) [N].
+    pub fn target_force_n(&self) -> f64 {
+        self.episode.conditions.target_at(self.episode.target_force_n, self.state.steps as f64 * self.dt_s())
+    }
+
+    /// What the sensors show now (the readouts themselves with ideal sensors).
+    pub fn sensed(&self) -> &Readouts {
+        self.state.sensors.as_ref().map_or(&self.last, Sensors::observed)
     }
 
     /// The Cartesian targets of an action (clipped into [−1, 1]): x_d = c + a·h in the workspace
@@ -272,7 +319,7 @@ impl Pinch {
 
     /// The rules after a step: reward terms, success, termination.
     fn rules(&mut self, out: &StepOutput) -> (f64, bool, PinchInfo) {
-        let fixed = Fixed { pad_top_m: self.pad_top_m, tip_radius_m: self.tip_radius_m, hold_window: self.hold_window };
+        let fixed = Fixed { pad_top_m: self.pad_top_m, tip_radius_m: self.tip_radius_m, hold_window: self.hold_window, dt_s: self.dt_s() };
         rules(&self.config, &fixed, &self.episode, &mut self.state, &self.last, out)
     }
 }
@@ -282,6 +329,8 @@ struct Fixed {
     pad_top_m: [f64; 3],
     tip_radius_m: f64,
     hold_window: u64,
+    /// Policy period [s].
+    dt_s: f64,
 }
 
 /// The pinch rules after a step (a pure function of the readouts and the rule state).
@@ -291,7 +340,7 @@ fn rules(c: &PinchConfig, fixed: &Fixed, episode: &PinchEpisode, s: &mut State, 
         s.pinched_at = Some(obj);
     }
     let f_n = -r.tip_force[2];
-    let f_star = episode.target_force_n;
+    let f_star = episode.conditions.target_at(episode.target_force_n, s.steps as f64 * fixed.dt_s);
     // Grasp point: the centre of the object's top face lifted by the pad radius.
     let grasp = [obj[0], obj[1], obj[2] + (episode.sim.object.size_m + fixed.tip_radius_m)];
     let d_start = dist(obj, s.start_object);
@@ -324,6 +373,8 @@ fn rules(c: &PinchConfig, fixed: &Fixed, episode: &PinchEpisode, s: &mut State, 
         tendon_range_ticks: out.tendon_range_ticks as i64,
         torque_scaled_ticks: out.torque_scaled_ticks as i64,
         peak_tendon_force_n: out.peak_tendon_force_n,
+        impulse_ns: 0.0,
+        pull_force_n: 0.0,
     };
     (reward, fell, info)
 }
@@ -357,21 +408,41 @@ impl Task for Pinch {
         if self.state.steps == self.withdraw_step {
             self.sim.set_support(false);
         }
-        let targets = Targets::Cartesian(self.targets_of(&a));
-        let (out, error) = match self.sim.step(&targets) {
+        // Disturbances act over the step [t0, t1).
+        let t0 = self.state.steps as f64 * self.dt_s();
+        let t1 = t0 + self.dt_s();
+        let impulse = self.episode.conditions.impulse_in(t0, t1);
+        let mut disturbed = Ok(());
+        if let Some(j) = impulse {
+            disturbed = self.sim.apply_object_impulse(j);
+        }
+        let pull = self.episode.conditions.pull_in(t0, t1);
+        if pull != self.state.pull_n && disturbed.is_ok() {
+            disturbed = self.sim.set_object_force(pull);
+            self.state.pull_n = pull;
+        }
+        let acting = self.state.actions.send(a);
+        let targets = Targets::Cartesian(self.targets_of(&acting));
+        let (out, error) = match disturbed.and_then(|_| self.sim.step(&targets)) {
             Ok(out) => (out, None),
             // The readouts show the last valid state; no tick of the step counts.
             Err(e) => (StepOutput { ticks: 0, tension_saturated_ticks: 0, tendon_range_ticks: 0, torque_scaled_ticks: 0, peak_tendon_force_n: 0.0, trace: None }, Some(e)),
         };
         self.last = self.sim.readouts();
+        if let Some(s) = self.state.sensors.as_mut() {
+            s.push(&self.last);
+        }
         self.state.steps += 1;
         self.state.prev_action = a;
-        let (reward, terminated, info) = self.rules(&out);
+        let (reward, terminated, mut info) = self.rules(&out);
+        let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        info.impulse_ns = impulse.map_or(0.0, norm);
+        info.pull_force_n = norm(pull);
         Transition { reward, terminated, info, error }
     }
 
     fn observe(&self, s: &mut dyn ObsSink) {
-        let r = &self.last;
+        let r = self.sensed();
         let p = self.pad_top_m;
         let rel = [r.object_position[0] - p[0], r.object_position[1] - p[1], r.object_position[2] - p[2]];
         s.field(&Field { name: "q", low: -PI, high: PI, unit: "rad", doc: "joint angles (MCP ab/ad, MCP, PIP, DIP)" }, &r.q);
@@ -380,10 +451,10 @@ impl Task for Pinch {
         s.field(&Field { name: "tip_position", low: -0.25, high: 0.25, unit: "m", doc: "fingertip position x (palm frame)" }, &r.tip_position);
         s.field(&Field { name: "tip_velocity", low: -10.0, high: 10.0, unit: "m/s", doc: "fingertip velocity ẋ" }, &r.tip_velocity);
         s.field(&Field { name: "tip_force", low: -200.0, high: 200.0, unit: "N", doc: "measured fingertip contact force (normal + friction, exerted)" }, &r.tip_force);
-        s.field(&Field { name: "object_rel_pad", low: -0.5, high: 0.5, unit: "m", doc: "object position relative to the thumb pad's top centre" }, &rel);
+        s.field(&Field { name: "object_rel_pad", low: -0.5, high: 0.5, unit: "m", doc: "object position relative to the thumb pad's nominal top centre" }, &rel);
         s.field(&Field { name: "object_velocity", low: -10.0, high: 10.0, unit: "m/s", doc: "object linear velocity" }, &r.object_linear_velocity);
         s.field(&Field { name: "object_orientation", low: -1.0, high: 1.0, unit: "1", doc: "object orientation (unit quaternion w, x, y, z)" }, &r.object_orientation);
-        s.field(&Field { name: "target_force", low: 0.0, high: 10.0, unit: "N", doc: "the episode's target grip force" }, &[self.episode.target_force_n]);
+        s.field(&Field { name: "target_force", low: 0.0, high: 10.0, unit: "N", doc: "the target grip force now (the episode's force profile)" }, &[self.target_force_n()]);
         s.field(&Field { name: "support", low: 0.0, high: 1.0, unit: "1", doc: "support in place (1) or withdrawn (0)" }, &[if r.support_enabled { 1.0 } else { 0.0 }]);
         s.field(&Field { name: "previous_action", low: -1.0, high: 1.0, unit: "1", doc: "previous action" }, &self.state.prev_action);
     }
@@ -408,8 +479,8 @@ mod tests {
     #[test]
     fn a_hand_computed_step_of_the_rules() {
         let c = PinchConfig::default();
-        let fixed = Fixed { pad_top_m: [0.047, 0.0, -0.112], tip_radius_m: 0.009, hold_window: 2 };
-        let mut episode = PinchEpisode { sim: EpisodeConfig::nominal(&SimParams::default()), target_force_n: 4.0 };
+        let fixed = Fixed { pad_top_m: [0.047, 0.0, -0.112], tip_radius_m: 0.009, hold_window: 2, dt_s: 0.02 };
+        let mut episode = PinchEpisode { sim: EpisodeConfig::nominal(&SimParams::default()), target_force_n: 4.0, conditions: EpisodeConditions::default() };
         episode.sim.object.size_m = 0.012;
         // Pinched 1 mm higher than the object is now; the fingertip 1 cm from the grasp point
         // (object top + pad radius = −0.079), pressing 5 N (25 % above the 4 N target).
@@ -441,8 +512,8 @@ mod tests {
     #[test]
     fn a_fallen_object_terminates_with_the_drop_penalty() {
         let c = PinchConfig::default();
-        let fixed = Fixed { pad_top_m: [0.047, 0.0, -0.112], tip_radius_m: 0.009, hold_window: 50 };
-        let episode = PinchEpisode { sim: EpisodeConfig::nominal(&SimParams::default()), target_force_n: 3.0 };
+        let fixed = Fixed { pad_top_m: [0.047, 0.0, -0.112], tip_radius_m: 0.009, hold_window: 50, dt_s: 0.02 };
+        let episode = PinchEpisode { sim: EpisodeConfig::nominal(&SimParams::default()), target_force_n: 3.0, conditions: EpisodeConditions::default() };
         let mut s = State { start_object: [0.047, 0.0, -0.100], pinched_at: Some([0.047, 0.0, -0.100]), ..State::default() };
         let mut r = readouts();
         r.object_position = [0.047, -0.031, -0.100]; // 3.1 cm down along gravity
