@@ -4,8 +4,8 @@ local cluster (``ray start`` nodes on 127.0.0.1 with 1 CPU each), interleaved.
 
     python bench/ray_benchmark.py [--episodes 50] [--rounds 3] [--shard-size 25]
 
-Each run evaluates the scripted grasp and the shipped PPO policy on ``--episodes`` episodes per
-condition set (2 sets), as the main command does with 200. Prints every run and the medians;
+Each run evaluates the scripted grasp and the shipped PPO policy on ``--episodes`` episodes of
+the nominal and default tiers (the main command runs every tier, with a random policy too, on 200). Prints every run and the medians;
 the reports of all runs must be identical (checked). Needs ``pip install ".[ray]"``.
 """
 
@@ -26,7 +26,7 @@ from ray_cluster import local_cluster  # noqa: E402
 
 def run(out: Path, episodes: int, extra: list[str], env: dict[str, str] | None = None) -> float:
     cmd = [sys.executable, str(ROOT / "training" / "benchmark.py"), "--policy", "scripted", "--policy", str(ROOT / "training" / "policies" / "ppo_pinch"),
-           "--episodes", str(episodes), "--out", str(out), *extra]
+           "--episodes", str(episodes), "--tier", "nominal", "--tier", "default", "--no-random", "--out", str(out), *extra]
     r = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
     if r.returncode != 0:
         raise SystemExit(r.stderr[-3000:])
@@ -52,7 +52,7 @@ def main() -> None:
                 print(f"round {k + 1}: {name}: {rates[name][-1]:.2f} episodes/s", flush=True)
         assert all(r == reports[0] for r in reports), "the reports differ"
     total = 4 * a.episodes
-    print(f"\n{total} episodes per run (2 policies × 2 condition sets × {a.episodes}), medians of {a.rounds} interleaved rounds; reports identical")
+    print(f"\n{total} episodes per run (2 policies × the nominal and default tiers × {a.episodes}), medians of {a.rounds} interleaved rounds; reports identical")
     base = statistics.median(rates["local process"])
     for name, r in rates.items():
         print(f"  {name:28s} {statistics.median(r):7.2f} episodes/s  ({statistics.median(r) / base:.2f}× local)")

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The main job: the shipped PPO policy against the scripted grasp on 200 held-out randomised
-# Pinch-v1 episodes (and the same seeds under nominal conditions) → results/benchmark.md, plots
-# and an animated GIF. Builds and installs the package into .venv first.
+# The main job: the shipped PPO policy against the scripted grasp and a random policy on 200
+# held-out episodes of every benchmark tier → results/benchmark.md, results/episodes.csv, a plot
+# of success against each varied condition and a GIF per tier. Builds and installs the package
+# into .venv first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out="${1:-results}"

@@ -58,7 +58,7 @@ def shard_workers(cluster: LocalCluster) -> list[psutil.Process]:
 
 def bench_cmd(out: Path, *extra: str, policies: tuple[str, ...] = ("scripted",)) -> list[str]:
     pol = [x for p in policies for x in ("--policy", p)]
-    return [sys.executable, str(TRAINING / "benchmark.py"), *pol, "--episodes", "16", "--n-envs", "4", "--out", str(out), *extra]
+    return [sys.executable, str(TRAINING / "benchmark.py"), *pol, "--episodes", "16", "--n-envs", "4", "--tier", "default", "--tier", "hard", "--out", str(out), *extra]
 
 
 def run(cmd: list[str], env: dict[str, str] | None = None, timeout: float = 300) -> subprocess.CompletedProcess:
@@ -90,7 +90,7 @@ def test_distributed_benchmark_on_one_node_equals_the_local_run(local_report, tm
 def test_distributed_benchmark_on_two_nodes_equals_the_local_run(cluster, local_report, tmp_path) -> None:
     r = run(bench_cmd(tmp_path, "--ray", cluster.address, "--shard-size", "4", policies=("scripted", POLICY)), env=cluster.env)
     same_outputs(local_report, tmp_path)
-    assert "64 episodes in" in r.stderr  # 16 × 2 sets × 2 policies, counted
+    assert "96 episodes in" in r.stderr  # 16 × 2 tiers × 3 policies (random, scripted, PPO), counted
 
 
 def test_distributed_benchmark_survives_a_killed_worker(cluster, local_report, tmp_path) -> None:
@@ -144,7 +144,7 @@ def test_rllib_ppo_trains_checkpoints_resumes_and_exports_a_policy_benchmark_loa
     assert len(steps) == 2 and steps[1] > steps[0] >= 256
     bench = tmp_path / "bench"
     run([sys.executable, str(TRAINING / "benchmark.py"), "--policy", "scripted", "--policy", str(out / "best"), "--episodes", "2", "--n-envs", "2",
-         "--out", str(bench)])
+         "--tier", "default", "--no-media", "--out", str(bench)])
     assert "| rllib:rllib |" in (bench / "benchmark.md").read_text()
 
 

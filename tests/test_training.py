@@ -44,10 +44,11 @@ def test_train_tiny_config_end_to_end_and_resume(tmp_path) -> None:
     assert action.shape == (2, 6) and np.isfinite(action).all()
     # benchmark.py loads the trained model next to the scripted grasp.
     bench = tmp_path / "bench"
-    cmd = [sys.executable, str(ROOT / "training" / "benchmark.py"), "--policy", "scripted", "--policy", str(out), "--episodes", "2", "--n-envs", "2", "--out", str(bench)]
+    cmd = [sys.executable, str(ROOT / "training" / "benchmark.py"), "--policy", "scripted", "--policy", str(out), "--episodes", "2", "--n-envs", "2",
+           "--tier", "default", "--tier", "hard", "--no-media", "--out", str(bench)]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=600, check=True)
-    report = (bench / "benchmark.md").read_text()
-    assert report.count("| ppo:run |") == 2 and report.count("| scripted |") == 2, done.stdout + done.stderr
+    rows = [line.split(" |")[0] for line in (bench / "benchmark.md").read_text().splitlines() if line.startswith("| ")]
+    assert rows.count("| ppo:run") == 2 and rows.count("| scripted") == 2 and rows.count("| random") == 2, done.stdout + done.stderr
     # Resume: continues from the newest checkpoint up to the new total.
     resumed = train(out, "--resume", "--total-timesteps", "2048")
     assert "resuming from" in resumed.stdout and "trained 2048 steps" in resumed.stdout, resumed.stdout + resumed.stderr
@@ -60,24 +61,32 @@ def test_train_tiny_config_end_to_end_and_resume(tmp_path) -> None:
 
 
 def benchmark(out: Path, *extra: str) -> str:
-    cmd = [sys.executable, str(ROOT / "training" / "benchmark.py"), "--policy", "scripted", "--episodes", "4", "--out", str(out), *extra]
+    cmd = [sys.executable, str(ROOT / "training" / "benchmark.py"), "--policy", "scripted", "--episodes", "4", "--tier", "force_tracking", "--tier", "shapes",
+           "--out", str(out), *extra]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=600, check=True)
     return (out / "benchmark.md").read_text()
 
 
 def test_benchmark_writes_the_report_plots_and_animation(tmp_path) -> None:
     report = benchmark(tmp_path / "a", "--n-envs", "2")
-    assert "## Held-out randomised episodes (4)" in report and "## Nominal conditions (4, randomisation off)" in report
+    assert "## `shapes` — " in report and "## `force_tracking` — " in report and "## `default`" not in report
     rows = [line for line in report.splitlines() if line.startswith("| scripted |")]
     assert len(rows) == 2
     success = [float(r.split("|")[2].split()[0]) for r in rows]
     assert all(0.0 <= s <= 1.0 for s in success)
-    for name in ("success_vs_target.png", "success_vs_size.png", "traces.png", "pinch.gif"):
+    summary = [line for line in report.splitlines() if line.startswith("| `")]
+    assert [line.split("|")[1].strip() for line in summary] == ["`shapes`", "`force_tracking`"]
+    for name in ("success_vs_conditions.png", "traces.png", "pinch_shapes.gif", "pinch_force_tracking.gif", "episodes.csv"):
         assert (tmp_path / "a" / name).stat().st_size > 1000, name
     from PIL import Image
 
-    with Image.open(tmp_path / "a" / "pinch.gif") as gif:
-        assert gif.n_frames > 50
+    with Image.open(tmp_path / "a" / "pinch_shapes.gif") as gif:
+        assert gif.n_frames > 20
+    with (tmp_path / "a" / "episodes.csv").open() as f:
+        eps = list(csv.DictReader(f))
+    assert len(eps) == 2 * 2 * 4  # tiers × (random, scripted) × episodes
+    assert {e["shape"] for e in eps if e["tier"] == "shapes"} <= {"box", "cylinder", "sphere", "capsule"}
+    assert all(int(e["force_changes"]) >= 1 for e in eps if e["tier"] == "force_tracking")
     # The same seeds give the same report, whatever the number of envs.
     assert benchmark(tmp_path / "b", "--n-envs", "3") == report
 
@@ -122,10 +131,11 @@ def test_train_sac_tiny_config_and_benchmark_loads_it(tmp_path) -> None:
     assert isinstance(SAC.load(out / "best" / "model.zip", device="cpu"), SAC)
     assert (out / "best" / "config.yaml").exists()
     bench = tmp_path / "bench"
-    cmd = [sys.executable, str(ROOT / "training" / "benchmark.py"), "--policy", str(out / "best"), "--episodes", "1", "--n-envs", "1", "--out", str(bench)]
+    cmd = [sys.executable, str(ROOT / "training" / "benchmark.py"), "--policy", str(out / "best"), "--episodes", "1", "--n-envs", "1", "--tier", "nominal",
+           "--tier", "default", "--no-media", "--out", str(bench)]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-3000:]
-    assert (bench / "benchmark.md").read_text().count("| sac:sac |") == 2
+    assert [line.startswith("| sac:sac |") for line in (bench / "benchmark.md").read_text().splitlines()].count(True) == 2
 
 
 def test_train_rejects_an_unknown_config_key(tmp_path) -> None:

@@ -201,6 +201,9 @@ def _doc() -> str:
     ``render_width``/``render_height``.
 
     ## Version history
+    - v1, benchmark conditions: the conditions and tiers above, each off by default; the default
+      task's episodes, observations, rewards and dynamics are bit-identical (the step info gains
+      ``impulse_ns`` and ``pull_force_n``, the reset info ``conditions``).
     - v1: the task runs in Rust (one call per step); episodes are drawn by the Rust seed stream
       (other episodes per seed than v0, same distributions); faster contact settings of the
       physics (see ``tendon_sim::params::TimingParams``).
