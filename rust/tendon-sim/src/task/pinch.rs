@@ -33,6 +33,13 @@ pub struct PinchEpisode {
     pub conditions: EpisodeConditions,
 }
 
+impl PinchEpisode {
+    /// The target grip force after `steps` policy steps of `dt_s` [s]: the force profile [N].
+    pub fn target_after(&self, steps: u64, dt_s: f64) -> f64 {
+        self.conditions.target_at(self.target_force_n, steps as f64 * dt_s)
+    }
+}
+
 /// The per-step info of the pinch task.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PinchInfo {
@@ -287,7 +294,7 @@ impl Pinch {
 
     /// The target grip force now (the force profile at the current time) [N].
     pub fn target_force_n(&self) -> f64 {
-        self.episode.conditions.target_at(self.episode.target_force_n, self.state.steps as f64 * self.dt_s())
+        self.episode.target_after(self.state.steps, self.dt_s())
     }
 
     /// What the sensors show now (the readouts themselves with ideal sensors).
@@ -340,7 +347,7 @@ fn rules(c: &PinchConfig, fixed: &Fixed, episode: &PinchEpisode, s: &mut State, 
         s.pinched_at = Some(obj);
     }
     let f_n = -r.tip_force[2];
-    let f_star = episode.conditions.target_at(episode.target_force_n, s.steps as f64 * fixed.dt_s);
+    let f_star = episode.target_after(s.steps, fixed.dt_s);
     // Grasp point: the centre of the object's top face lifted by the pad radius.
     let grasp = [obj[0], obj[1], obj[2] + (episode.sim.object.size_m + fixed.tip_radius_m)];
     let d_start = dist(obj, s.start_object);
