@@ -94,7 +94,7 @@ def test_reward_is_the_sum_of_its_terms_and_arrays_are_fresh() -> None:
     for _ in range(120):
         obs, r, term, trunc, info = env.step(env.action_space.sample())
         terms = [v for k, v in info.items() if k.startswith("reward_")]
-        assert len(terms) == 6
+        assert len(terms) == 7  # approach, force, hold, saturation, excess_force, drop, in_band
         assert r == pytest.approx(sum(terms), abs=1e-12)
         assert isinstance(r, float) and isinstance(term, bool) and isinstance(trunc, bool)
         assert not np.shares_memory(obs, prev)

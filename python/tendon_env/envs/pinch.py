@@ -147,6 +147,7 @@ def _doc() -> str:
     | ``saturation`` | −w·(fraction of ticks with the tendon-range flag + fraction with motor-torque scaling) / 2 |
     | ``excess_force`` | −w·max(0, f_n − 2f*) / f* |
     | ``drop`` | −w once, when the episode terminates because the object fell |
+    | ``in_band`` | w while in the success band: held, in contact and \\|f_n − f*\\| ≤ ``force_tolerance``·f* (w = 0 by default) |
 
     The step info holds {terms}.
 

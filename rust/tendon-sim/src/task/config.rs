@@ -116,6 +116,9 @@ pub struct PinchConfig {
     pub w_excess_force: f64,
     /// Penalty for dropping the object (once).
     pub w_drop: f64,
+    /// Bonus per step in the success band: held, in contact and the grip within
+    /// `force_tolerance` of the target (0: off, the default reward).
+    pub w_in_band: f64,
 
     // ---- Benchmark conditions: each is off at its default. ----
     /// Shapes drawn uniformly per episode; empty: always `object_shape`.
@@ -203,6 +206,7 @@ impl Default for PinchConfig {
             w_saturation: 0.5,
             w_excess_force: 0.5,
             w_drop: 10.0,
+            w_in_band: 0.0,
             object_shapes: Vec::new(),
             object_yaw_range_rad: [0.0, 0.0],
             pad_offset_range_m: [0.0, 0.0],
@@ -394,8 +398,16 @@ impl PinchConfig {
     }
 
     /// The reward weights by term name, in the order of the reward terms.
-    pub fn weights(&self) -> [(&'static str, f64); 6] {
-        [("approach", self.w_approach), ("force", self.w_force), ("hold", self.w_hold), ("saturation", self.w_saturation), ("excess_force", self.w_excess_force), ("drop", self.w_drop)]
+    pub fn weights(&self) -> [(&'static str, f64); 7] {
+        [
+            ("approach", self.w_approach),
+            ("force", self.w_force),
+            ("hold", self.w_hold),
+            ("saturation", self.w_saturation),
+            ("excess_force", self.w_excess_force),
+            ("drop", self.w_drop),
+            ("in_band", self.w_in_band),
+        ]
     }
 }
 

@@ -20,7 +20,7 @@ use crate::randomize::{draw_range, EpisodeConfig, RandomizationParams};
 use crate::sim::{PlantKind, Readouts, Sim, StepOutput};
 
 /// Names of the reward terms, in the order they are summed.
-pub const REWARD_TERMS: [&str; 6] = ["approach", "force", "hold", "saturation", "excess_force", "drop"];
+pub const REWARD_TERMS: [&str; 7] = ["approach", "force", "hold", "saturation", "excess_force", "drop", "in_band"];
 
 /// What is drawn for one episode.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -44,7 +44,7 @@ impl PinchEpisode {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PinchInfo {
     /// Reward terms in [`REWARD_TERMS`] order; they sum to the reward.
-    pub reward_terms: [f64; 6],
+    pub reward_terms: [f64; 7],
     /// Held within the force band for the whole success window.
     pub is_success: bool,
     /// Grip normal force f_n = −f_z [N].
@@ -71,7 +71,7 @@ pub struct PinchInfo {
     pub pull_force_n: f64,
 }
 
-const REWARD_KEYS: [&str; 6] = ["reward_approach", "reward_force", "reward_hold", "reward_saturation", "reward_excess_force", "reward_drop"];
+const REWARD_KEYS: [&str; 7] = ["reward_approach", "reward_force", "reward_hold", "reward_saturation", "reward_excess_force", "reward_drop", "reward_in_band"];
 
 impl InfoRecord for PinchInfo {
     fn visit(&self, v: &mut dyn InfoVisitor) {
@@ -356,7 +356,9 @@ fn rules(c: &PinchConfig, fixed: &Fixed, episode: &PinchEpisode, s: &mut State, 
     let slip = s.pinched_at.map_or(0.0, |p| dist(obj, p));
     let held = s.pinched_at.is_some() && !fell && slip < c.slip_limit_m;
     let err = (f_n - f_star).abs() / f_star;
-    s.streak = if held && r.in_contact && err <= c.force_tolerance { s.streak + 1 } else { 0 };
+    // In the band that success counts (held, in contact, grip within the tolerance).
+    let in_band = held && r.in_contact && err <= c.force_tolerance;
+    s.streak = if in_band { s.streak + 1 } else { 0 };
     let ticks = out.ticks.max(1) as f64;
     let terms = [
         -c.w_approach * (d_tip / c.approach_scale_m).min(1.0),
@@ -366,8 +368,9 @@ fn rules(c: &PinchConfig, fixed: &Fixed, episode: &PinchEpisode, s: &mut State, 
         -c.w_saturation * 0.5 * (out.tendon_range_ticks as f64 + out.torque_scaled_ticks as f64) / ticks,
         -c.w_excess_force * (f_n - 2.0 * f_star).max(0.0) / f_star,
         if fell { -c.w_drop } else { 0.0 },
+        if in_band { c.w_in_band } else { 0.0 },
     ];
-    let reward = terms[0] + terms[1] + terms[2] + terms[3] + terms[4] + terms[5];
+    let reward = terms[0] + terms[1] + terms[2] + terms[3] + terms[4] + terms[5] + terms[6];
     let info = PinchInfo {
         reward_terms: terms,
         is_success: s.pinched_at.is_some() && s.streak >= fixed.hold_window,
@@ -496,7 +499,7 @@ mod tests {
         r.tip_position = [0.047, 0.01, -0.079];
         r.tip_force = [0.3, 0.0, -5.0];
         let (reward, fell, info) = rules(&c, &fixed, &episode, &mut s, &r, &step_output(20, 4, 2));
-        let expected = [-0.5 * 0.5, 1.0 * (1.0 - 0.25), 1.0 * (1.0 - 0.001 / 0.005), -0.5 * 0.5 * 6.0 / 20.0, 0.0, 0.0];
+        let expected = [-0.5 * 0.5, 1.0 * (1.0 - 0.25), 1.0 * (1.0 - 0.001 / 0.005), -0.5 * 0.5 * 6.0 / 20.0, 0.0, 0.0, 0.0];
         for (k, (got, want)) in info.reward_terms.iter().zip(expected).enumerate() {
             assert!((got - want).abs() < 1e-12, "term {} = {got}, expected {want}", REWARD_TERMS[k]);
         }
@@ -510,6 +513,15 @@ mod tests {
         rules(&c, &fixed, &episode, &mut s, &r, &step_output(20, 0, 0));
         let (_, _, info) = rules(&c, &fixed, &episode, &mut s, &r, &step_output(20, 0, 0));
         assert!(info.is_success && s.streak == 2);
+        assert_eq!(info.reward_terms[6], 0.0, "the in-band bonus is off by default");
+        // With an in-band bonus of 2: paid in the band (4.5 N), not outside it (5 N).
+        let bonus = PinchConfig { w_in_band: 2.0, ..c.clone() };
+        let (reward, _, info) = rules(&bonus, &fixed, &episode, &mut s, &r, &step_output(20, 0, 0));
+        assert_eq!(info.reward_terms[6], 2.0);
+        assert!((reward - info.reward_terms.iter().sum::<f64>()).abs() < 1e-12);
+        r.tip_force = [0.0, 0.0, -5.0];
+        let (_, _, info) = rules(&bonus, &fixed, &episode, &mut s, &r, &step_output(20, 0, 0));
+        assert_eq!((info.reward_terms[6], s.streak), (0.0, 0));
         // Pressing 10 N: excess force −0.5·(10 − 8)/4.
         r.tip_force = [0.0, 0.0, -10.0];
         let (_, _, info) = rules(&c, &fixed, &episode, &mut s, &r, &step_output(20, 0, 0));

@@ -1,0 +1,158 @@
+"""Residual policies: a learned correction on top of the scripted grasp.
+
+Residual reinforcement learning (Johannink et al., ICRA 2019; Silver et al., 2018) learns an
+additive correction to a hand-designed controller instead of the whole behaviour. Here the base
+is :class:`~tendon_env.scripted.ScriptedPinch`; the agent's action ``r`` in [−1, 1]⁶ changes the
+base's normalised action ``b`` to ``clip(b + scale · r, −1, 1)`` — in every phase, or only while
+the base holds the object (``during="hold"``: the approach and the contact detection stay the
+scripted ones, exploration noise cannot knock the object off its support). ``smoothing`` β
+low-passes the residual, r̄ₜ = β r̄ₜ₋₁ + (1 − β) rₜ (r̄ = 0 at an episode's start): a network
+reading noisy sensors passes their noise on to its output, and the scripted base filters its
+own inputs (measured: without it a residual trained on ``hard`` lost 14 points of success under
+sensor noise alone). The agent observes the env's
+observation followed by ``b``, the base's phase (0 approach, 1 hold) and the base's force
+estimates (``EXTRA_FIELDS``), so it knows what it corrects. A zero residual *is* the scripted grasp, bit for bit.
+
+:class:`Residual` holds the rule (used by the benchmark on raw observations);
+:class:`ResidualVecEnv` applies it to an SB3 ``VecEnv`` for training.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
+from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
+
+from .scripted import ScriptedPinch
+
+#: Fields the residual appends to the env's observation, in order: name, size, low, high.
+#: ``base_action`` [1] and ``base_hold`` (0 approach, 1 hold) are what the base does; the
+#: base's filtered grip force, its integral force correction and the force sensor's noise σ
+#: that it learnt [N] let the residual weigh how far to trust the raw force reading.
+EXTRA_FIELDS = (("base_action", 6, -1.0, 1.0), ("base_hold", 1, 0.0, 1.0), ("base_grip_force_n", 1, -200.0, 200.0),
+                ("base_force_correction_n", 1, -200.0, 200.0), ("base_force_noise_n", 1, 0.0, 200.0))
+
+
+class Residual:
+    """The scripted base and how a residual combines with it.
+
+    Args:
+        env: the env it acts on (for the action boxes, as :class:`ScriptedPinch`); None: Pinch-v1's.
+        scale: how far the residual may move each of the six normalised action components: a
+            number or six, each in (0, 2] [1].
+        during: ``"all"`` (every step) or ``"hold"`` (only once the base holds the object).
+        smoothing: β in [0, 1) of the residual's low-pass filter (0: none) [1].
+    """
+
+    def __init__(self, env: Any = None, scale: float | list[float] = 0.2, during: str = "all", smoothing: float = 0.0) -> None:
+        if during not in ("all", "hold"):
+            raise ValueError(f"residual during must be 'all' or 'hold', got {during!r}")
+        if not (isinstance(smoothing, (int, float)) and 0.0 <= smoothing < 1.0):
+            raise ValueError(f"residual smoothing must be a number in [0, 1), got {smoothing!r}")
+        self.during, self.smoothing = during, float(smoothing)
+        try:
+            s = np.asarray(scale, dtype=np.float64)
+        except (TypeError, ValueError):
+            s = np.full(1, np.nan)
+        if s.shape not in ((), (6,)) or not np.all(np.isfinite(s)) or np.any(s <= 0) or np.any(s > 2):
+            raise ValueError(f"residual scale must be a number or 6 numbers in (0, 2], got {scale!r}")
+        self.scale = np.broadcast_to(s, (6,)).astype(np.float32)
+        self.base = ScriptedPinch(env)
+
+    def observe(self, obs: np.ndarray, state: dict[str, np.ndarray] | None, starts: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """Runs the base on observations (N, obs_len) (``starts``: envs whose episode began) and
+        returns the agent's observations (N, obs_len + 7) and the new state."""
+        base_action, state = self.base.predict(obs, state, starts)
+        state["base_action"] = base_action
+        if "residual" not in state:
+            state["residual"] = np.zeros_like(base_action)
+        state["residual"][np.asarray(starts, bool)] = 0.0
+        return self.augment(obs, state), state
+
+    @staticmethod
+    def augment(obs: np.ndarray, state: dict[str, np.ndarray]) -> np.ndarray:
+        """The agent's observation: ``obs`` followed by the base's action and phase."""
+        extra = [state["base_action"], state["phase"][:, None], state["f_n"][:, None], state["correction"][:, None], np.sqrt(state["noise"])[:, None]]
+        out = np.concatenate([np.asarray(obs, np.float32), *(np.asarray(e, np.float32) for e in extra)], axis=1)
+        low, high = _extra_bounds()
+        out[:, -len(low):] = np.clip(out[:, -len(low):], low, high)
+        return out
+
+    def act(self, residual: np.ndarray, state: dict[str, np.ndarray]) -> np.ndarray:
+        """The env's action: the base's last action plus the scaled, filtered residual, clipped
+        (updates the filter in ``state``)."""
+        r = np.clip(np.asarray(residual, np.float32), -1.0, 1.0)
+        if self.during == "hold":
+            r = r * (state["phase"] == 1)[:, None]
+        if self.smoothing > 0.0:
+            b = np.float32(self.smoothing)
+            r = b * state["residual"] + (np.float32(1.0) - b) * r
+        state["residual"] = r.astype(np.float32)
+        return np.clip(state["base_action"] + self.scale * r, -1.0, 1.0).astype(np.float32)
+
+    @staticmethod
+    def observation_space(space: spaces.Box) -> spaces.Box:
+        """The agent's observation space, given the env's."""
+        low, high = _extra_bounds()
+        return spaces.Box(np.concatenate([space.low, low]), np.concatenate([space.high, high]), dtype=np.float32)
+
+    @staticmethod
+    def layout(layout: dict[str, slice]) -> dict[str, slice]:
+        """The agent's observation layout, given the env's."""
+        out, at = dict(layout), max(s.stop for s in layout.values())
+        for name, k, _, _ in EXTRA_FIELDS:
+            out[name] = slice(at, at + k)
+            at += k
+        return out
+
+
+def _extra_bounds() -> tuple[np.ndarray, np.ndarray]:
+    low = np.concatenate([np.full(k, lo) for _, k, lo, _ in EXTRA_FIELDS]).astype(np.float32)
+    high = np.concatenate([np.full(k, hi) for _, k, _, hi in EXTRA_FIELDS]).astype(np.float32)
+    return low, high
+
+
+class ResidualVecEnv(VecEnvWrapper):
+    """An SB3 ``VecEnv`` whose actions are residuals on the scripted grasp (module docstring).
+
+    ``infos[i]["terminal_observation"]`` is augmented too: with what the base would have done
+    there, so value bootstrapping at a time limit sees the same features as every other step.
+    """
+
+    def __init__(self, venv: VecEnv, scale: float | list[float] = 0.2, during: str = "all", smoothing: float = 0.0) -> None:
+        self.residual = Residual(venv, scale, during, smoothing)
+        super().__init__(venv, observation_space=Residual.observation_space(venv.observation_space), action_space=venv.action_space)
+        self._state: dict[str, np.ndarray] | None = None
+
+    @property
+    def observation_layout(self) -> dict[str, slice]:
+        """Name → slice of each field of the agent's observation."""
+        return Residual.layout(self.venv.observation_layout)
+
+    def reset(self) -> VecEnvObs:
+        obs = self.venv.reset()
+        aug, self._state = self.residual.observe(obs, None, np.ones(self.num_envs, bool))
+        return aug
+
+    def step_async(self, actions: np.ndarray) -> None:
+        if self._state is None:
+            raise RuntimeError("reset() the residual env before stepping it")
+        self.venv.step_async(self.residual.act(actions, self._state))
+
+    def step_wait(self) -> VecEnvStepReturn:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        assert self._state is not None
+        done = np.flatnonzero(dones)
+        if len(done):
+            # The base's view of each final observation, from a copy of its state.
+            last = np.array(obs, copy=True)
+            for i in done:
+                last[i] = infos[i]["terminal_observation"]
+            aug_last, _ = self.residual.observe(last, {k: v.copy() for k, v in self._state.items()}, np.zeros(self.num_envs, bool))
+            for i in done:
+                infos[i]["terminal_observation"] = aug_last[i]
+        aug, self._state = self.residual.observe(obs, self._state, dones)
+        return aug, rewards, dones, infos

@@ -1,0 +1,30 @@
+# Residual PPO on the `hard` tier: the policy learns a correction on top of the scripted grasp
+# (tendon_env.residual) while the grasp holds the object — at most 0.2 of each normalised action
+# component (3 mm of x_d, 1 N of the grip force f_d,z), low-passed with β = 0.8 so that sensor
+# noise does not pass through the network into the action. Every key is documented in
+# training/train.py.
+algo: ppo
+seed: 0
+n_envs: 16
+num_threads: 1            # rayon threads of the simulation: one core (a second run trained beside it)
+torch_threads: 1
+total_timesteps: 2000000
+# Force tracking weighs 3× the default, as for ppo_pinch.yaml: success wants the grip within ±20 %
+# of the target.
+env_kwargs: {tier: hard, w_force: 3.0, w_saturation: 1.0}
+residual: {scale: 0.2, during: hold, smoothing: 0.8}
+normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0, gamma: 0.99}
+# Small steps from the scripted grasp: a learning rate of 3e-4 and an exploration σ of 0.22
+# (ppo_pinch.yaml's) made the grasp worse on `hard` (0.50 → 0.38 at 700k steps).
+hyperparams:
+  n_steps: 256
+  batch_size: 1024
+  n_epochs: 10
+  learning_rate: 0.0001
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs: {net_arch: [256, 256], log_std_init: -2.0}
+eval: {every_steps: 100000, episodes: 160, seed: 100000}
+checkpoint_every_steps: 200000
