@@ -26,7 +26,7 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 TRAINING = ROOT / "training"
-POLICY = str(ROOT / "training" / "policies" / "ppo_pinch")
+POLICY = str(ROOT / "training" / "policies" / "ppo_residual_pinch")  # the shipped learned policy
 sys.path.insert(0, str(TRAINING))
 from ray_cluster import LocalCluster, local_cluster  # noqa: E402
 

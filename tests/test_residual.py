@@ -47,19 +47,16 @@ def test_a_zero_residual_is_the_scripted_grasp_bit_for_bit_across_resets() -> No
     assert done_seen >= n
 
 
-def test_the_layout_and_space_append_the_base_action_phase_and_force_estimates() -> None:
+def test_the_layout_and_space_append_the_base_action_and_phase() -> None:
     env = ResidualVecEnv(TendonVecEnv(2, num_threads=1, tier="sensing"))
     inner = env.venv.observation_space.shape[0]
-    assert env.observation_space.shape == (inner + 10,)
+    assert env.observation_space.shape == (inner + 7,)
     layout = env.observation_layout
-    assert list(layout)[-5:] == ["base_action", "base_hold", "base_grip_force_n", "base_force_correction_n", "base_force_noise_n"]
+    assert list(layout)[-2:] == ["base_action", "base_hold"]
     assert layout["base_action"] == slice(inner, inner + 6) and layout["base_hold"] == slice(inner + 6, inner + 7)
     obs = env.reset()
     for _ in range(30):
         assert all(env.observation_space.contains(o) for o in obs)
-        state = env._state
-        np.testing.assert_array_equal(obs[:, layout["base_grip_force_n"]][:, 0], state["f_n"].astype(np.float32))
-        np.testing.assert_array_equal(obs[:, layout["base_force_noise_n"]][:, 0], np.sqrt(state["noise"]).astype(np.float32))
         obs, *_ = env.step(np.zeros((2, 6), np.float32))
 
 

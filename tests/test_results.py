@@ -1,5 +1,5 @@
 """The committed benchmark (results/benchmark.md and results/episodes.csv) is what the committed
-code and the shipped policy give — a fixed subset of it is regenerated and compared exactly —,
+code and the shipped policies give — a fixed subset of it is regenerated and compared exactly —,
 its summary is computed from its episodes, and it has the headroom the benchmark needs."""
 
 from __future__ import annotations
@@ -13,7 +13,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "results"
-LEARNED = "ppo:ppo_pinch"
+LEARNED = "ppo+scripted:ppo_residual_pinch"  # the shipped learned policy
+PLAIN = "ppo:ppo_pinch"  # PPO trained on `default` alone, for comparison
+POLICIES = ["training/policies/ppo_residual_pinch", "training/policies/ppo_pinch"]
 
 
 def summary(report: str) -> dict[str, dict[str, tuple[float, float, float]]]:
@@ -43,14 +45,14 @@ def episodes(path: Path) -> list[dict[str, str]]:
 def test_a_fixed_subset_of_the_committed_benchmark_is_reproduced(tmp_path) -> None:
     """The first 6 seeds of three tiers, every policy of the main command, row for row."""
     tiers = ["default", "shapes", "hard"]
-    cmd = [sys.executable, "training/benchmark.py", "--policy", "scripted", "--policy", "training/policies/ppo_pinch", "--episodes", "6",
+    cmd = [sys.executable, "training/benchmark.py", "--policy", "scripted", *[x for p in POLICIES for x in ("--policy", p)], "--episodes", "6",
            *[x for t in tiers for x in ("--tier", t)], "--no-media", "--out", str(tmp_path)]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=1200, cwd=ROOT)
     assert done.returncode == 0, done.stderr[-4000:]
     fresh = episodes(tmp_path / "episodes.csv")
     first = min(int(r["seed"]) for r in fresh)
     committed = [r for r in episodes(RESULTS / "episodes.csv") if r["tier"] in tiers and int(r["seed"]) < first + 6]
-    assert len(fresh) == 3 * 3 * 6
+    assert len(fresh) == 3 * 4 * 6  # tiers × (scripted, 2 learned, random) × seeds
     assert fresh == committed
 
 
@@ -68,17 +70,27 @@ def test_the_committed_summary_is_computed_from_its_episodes() -> None:
 def test_the_committed_benchmark_has_headroom_and_a_working_default() -> None:
     table = summary((RESULTS / "benchmark.md").read_text())
     assert list(table) == ["nominal", "default", "shapes", "force_tracking", "disturbances", "sensing", "model_error", "hard"]
-    # Both shipped grasps still hold Pinch-v1's default episodes.
-    assert table["default"]["scripted"][0] >= 0.95 and table["default"][LEARNED][0] >= 0.95
-    # Headroom: on `hard` both break; at least one tier separates them (disjoint intervals);
-    # the random policy is the floor everywhere.
-    assert table["hard"]["scripted"][0] < 0.95 and table["hard"][LEARNED][0] < 0.95
-    assert any(res["scripted"][1] > res[LEARNED][2] or res[LEARNED][1] > res["scripted"][2] for res in table.values())
-    assert all(res["random"][0] <= min(res["scripted"][0], res[LEARNED][0]) for res in table.values())
+    grasps = ["scripted", LEARNED, PLAIN]
+    # Every shipped grasp still holds Pinch-v1's default episodes.
+    assert all(table["default"][g][0] >= 0.95 for g in grasps)
+    # Headroom: on `hard` every grasp breaks; at least one tier separates the scripted grasp from
+    # a learned one (disjoint intervals); the random policy is the floor everywhere.
+    assert all(table["hard"][g][0] < 0.95 for g in grasps)
+    assert any(res["scripted"][1] > res[g][2] or res[g][1] > res["scripted"][2] for res in table.values() for g in (LEARNED, PLAIN))
+    assert all(res["random"][0] <= min(res[g][0] for g in grasps) for res in table.values())
 
 
-def test_shipped_policy_was_trained_with_the_shipped_config() -> None:
+def test_the_residual_policy_generalises_where_ppo_trained_on_default_does_not() -> None:
+    """Trained on `hard`, the shipped policy beats PPO trained on `default` on every tier that
+    `default` does not cover (point estimates)."""
+    table = summary((RESULTS / "benchmark.md").read_text())
+    for tier in ("shapes", "sensing", "model_error", "hard"):
+        assert table[tier][LEARNED][0] > table[tier][PLAIN][0], tier
+
+
+@pytest.mark.parametrize("name", ["ppo_residual_pinch", "ppo_pinch"])
+def test_shipped_policies_were_trained_with_the_shipped_configs(name) -> None:
     import yaml
 
-    shipped = yaml.safe_load((ROOT / "training" / "policies" / "ppo_pinch" / "config.yaml").read_text())
-    assert shipped == yaml.safe_load((ROOT / "training" / "configs" / "ppo_pinch.yaml").read_text())
+    shipped = yaml.safe_load((ROOT / "training" / "policies" / name / "config.yaml").read_text())
+    assert shipped == yaml.safe_load((ROOT / "training" / "configs" / f"{name}.yaml").read_text())

@@ -93,6 +93,7 @@ class Policy:
     def __init__(self, spec: str, root: Path | None = None) -> None:
         self.spec = spec
         self._scripted, self._model, self._norm, self._random = None, None, None, False
+        self._residual: Any = None  # tendon_env.residual.Residual of a residual policy
         if spec == "scripted":
             self.name, self._scripted = "scripted", ScriptedPinch()
             return
@@ -109,16 +110,23 @@ class Policy:
             return
         import pickle
 
+        import yaml
         from stable_baselines3 import PPO, SAC
 
         missing = [f for f in ("model.zip", "vecnormalize.pkl", "config.yaml") if not (root / f).is_file()]
         if missing:
             raise SystemExit(f"--policy {spec}: not a training output directory (missing {', '.join(missing)}); give 'scripted', 'random', "
                              "a train.py --out (or its best/) or a train_rllib.py export (its best/ or policy/)")
-        algo = "sac" if "algo: sac" in (root / "config.yaml").read_text() else "ppo"
+        cfg = yaml.safe_load((root / "config.yaml").read_text())
+        algo = cfg.get("algo", "ppo")
         self._model = (SAC if algo == "sac" else PPO).load(root / "model.zip", device="cpu")
         with open(root / "vecnormalize.pkl", "rb") as f:
             self._norm = pickle.load(f)
+        if cfg.get("residual") is not None:  # a correction on top of the scripted grasp
+            from tendon_env.residual import Residual
+
+            self._residual = Residual(**cfg["residual"])
+            algo = f"{algo}+scripted"
         self.name = f"{algo}:{name}"
 
     def act(self, obs: np.ndarray, state: Any, starts: np.ndarray, seeds: np.ndarray) -> tuple[np.ndarray, Any]:
@@ -132,6 +140,10 @@ class Policy:
             for i in np.flatnonzero(starts):
                 rngs[i] = np.random.default_rng(int(seeds[i]))
             return np.stack([r.uniform(-1.0, 1.0, 6) for r in rngs]).astype(np.float32), rngs
+        if self._residual is not None:
+            aug, state = self._residual.observe(obs, state, starts)
+            residual, _ = self._model.predict(self._norm.normalize_obs(aug), deterministic=True)
+            return self._residual.act(residual, state), state
         action, _ = self._model.predict(obs if self._norm is None else self._norm.normalize_obs(obs), deterministic=True)
         return action, None
 

@@ -6,8 +6,11 @@ Config keys (YAML): ``algo`` (ppo | sac), ``seed``, ``n_envs``, ``num_threads``,
 ``total_timesteps``, ``env_kwargs`` (PinchEnv keyword arguments), ``normalize`` (VecNormalize
 arguments), ``hyperparams`` (the SB3 algorithm's keyword arguments), ``eval`` (``every_steps``,
 ``episodes``, ``seed``: evaluation on a fixed seed set, the same every time), and
-``checkpoint_every_steps`` and ``torch_threads`` (PyTorch's intra-op threads, default 1: the
-network is small and the simulation's rayon pool wants the cores).
+``checkpoint_every_steps``, ``torch_threads`` (PyTorch's intra-op threads, default 1: the
+network is small and the simulation's rayon pool wants the cores) and ``residual`` (optional,
+``{scale: s, during: all | hold, smoothing: β}``: the policy learns a correction of at most
+``s`` per action component on top of the scripted grasp, in every phase or only while it holds,
+low-passed with β, ``tendon_env.residual``).
 
 Writes into ``--out``: ``config.yaml`` (as run), ``model.zip`` + ``vecnormalize.pkl`` (final),
 ``best/`` (best evaluation: model, statistics and config, loadable by benchmark.py), ``checkpoints/`` (periodic, with VecNormalize statistics),
@@ -30,12 +33,13 @@ import torch
 import yaml
 from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback
-from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
+from tendon_env.residual import ResidualVecEnv
 from tendon_env.sb3 import TendonVecEnv
 
 ALGOS = {"ppo": PPO, "sac": SAC}
-KEYS = {"algo", "seed", "n_envs", "num_threads", "total_timesteps", "env_kwargs", "normalize", "hyperparams", "eval", "checkpoint_every_steps", "torch_threads"}
+KEYS = {"algo", "seed", "n_envs", "num_threads", "total_timesteps", "env_kwargs", "normalize", "hyperparams", "eval", "checkpoint_every_steps", "torch_threads", "residual"}
 
 
 Report = Callable[[int, float, float], None]
@@ -63,6 +67,9 @@ def load_config(path: Path) -> dict[str, Any]:
     unknown = set(cfg) - KEYS
     if unknown:
         raise SystemExit(f"{path}: unknown config keys {sorted(unknown)}; accepted: {sorted(KEYS)}")
+    res = cfg.get("residual")
+    if res is not None and (not isinstance(res, dict) or set(res) - {"scale", "during", "smoothing"}):
+        raise SystemExit(f"{path}: residual must be a mapping of 'scale', 'during' and 'smoothing', got {res!r}")
     if cfg.get("algo") not in ALGOS:
         raise SystemExit(f"{path}: algo must be one of {sorted(ALGOS)}, got {cfg.get('algo')!r}")
     return cfg
@@ -160,7 +167,10 @@ def plot_curve(out: Path) -> None:
 
 
 def make_env(cfg: dict[str, Any], n_envs: int) -> VecMonitor:
-    return VecMonitor(TendonVecEnv(n_envs, num_threads=cfg.get("num_threads", 0), **cfg.get("env_kwargs", {})))
+    env: VecEnv = TendonVecEnv(n_envs, num_threads=cfg.get("num_threads", 0), **cfg.get("env_kwargs", {}))
+    if cfg.get("residual") is not None:
+        env = ResidualVecEnv(env, **cfg["residual"])
+    return VecMonitor(env)
 
 
 def resume_eval_log(out: Path, timesteps: int) -> tuple[float, float]:

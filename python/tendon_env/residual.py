@@ -10,8 +10,8 @@ low-passes the residual, r̄ₜ = β r̄ₜ₋₁ + (1 − β) rₜ (r̄ = 0 at 
 reading noisy sensors passes their noise on to its output, and the scripted base filters its
 own inputs (measured: without it a residual trained on ``hard`` lost 14 points of success under
 sensor noise alone). The agent observes the env's
-observation followed by ``b``, the base's phase (0 approach, 1 hold) and the base's force
-estimates (``EXTRA_FIELDS``), so it knows what it corrects. A zero residual *is* the scripted grasp, bit for bit.
+observation followed by ``b`` and the base's phase (0 approach, 1 hold; ``EXTRA_FIELDS``), so
+it knows what it corrects. A zero residual *is* the scripted grasp, bit for bit.
 
 :class:`Residual` holds the rule (used by the benchmark on raw observations);
 :class:`ResidualVecEnv` applies it to an SB3 ``VecEnv`` for training.
@@ -28,12 +28,11 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepR
 
 from .scripted import ScriptedPinch
 
-#: Fields the residual appends to the env's observation, in order: name, size, low, high.
-#: ``base_action`` [1] and ``base_hold`` (0 approach, 1 hold) are what the base does; the
-#: base's filtered grip force, its integral force correction and the force sensor's noise σ
-#: that it learnt [N] let the residual weigh how far to trust the raw force reading.
-EXTRA_FIELDS = (("base_action", 6, -1.0, 1.0), ("base_hold", 1, 0.0, 1.0), ("base_grip_force_n", 1, -200.0, 200.0),
-                ("base_force_correction_n", 1, -200.0, 200.0), ("base_force_noise_n", 1, 0.0, 200.0))
+#: Fields the residual appends to the env's observation, in order: name, size, low, high —
+#: what the base does (its normalised action, and its phase: 0 approach, 1 hold). The base's
+#: filtered grip force, force correction and learnt sensor-noise σ were tried as well: no
+#: better on `hard` (0.46–0.54 evaluation success over 2M steps, against 0.48–0.56 without).
+EXTRA_FIELDS = (("base_action", 6, -1.0, 1.0), ("base_hold", 1, 0.0, 1.0))
 
 
 class Residual:
@@ -75,11 +74,8 @@ class Residual:
     @staticmethod
     def augment(obs: np.ndarray, state: dict[str, np.ndarray]) -> np.ndarray:
         """The agent's observation: ``obs`` followed by the base's action and phase."""
-        extra = [state["base_action"], state["phase"][:, None], state["f_n"][:, None], state["correction"][:, None], np.sqrt(state["noise"])[:, None]]
-        out = np.concatenate([np.asarray(obs, np.float32), *(np.asarray(e, np.float32) for e in extra)], axis=1)
-        low, high = _extra_bounds()
-        out[:, -len(low):] = np.clip(out[:, -len(low):], low, high)
-        return out
+        extra = [state["base_action"], state["phase"][:, None]]
+        return np.concatenate([np.asarray(obs, np.float32), *(np.asarray(e, np.float32) for e in extra)], axis=1)
 
     def act(self, residual: np.ndarray, state: dict[str, np.ndarray]) -> np.ndarray:
         """The env's action: the base's last action plus the scaled, filtered residual, clipped

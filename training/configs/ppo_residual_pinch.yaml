@@ -1,14 +1,14 @@
 # Residual PPO on the `hard` tier: the policy learns a correction on top of the scripted grasp
 # (tendon_env.residual) while the grasp holds the object — at most 0.2 of each normalised action
-# component (3 mm of x_d, 1 N of the grip force f_d,z), low-passed with β = 0.8 so that sensor
-# noise does not pass through the network into the action. Every key is documented in
+# component (3 mm of x_d, 1 N of the grip force f_d,z), low-passed with β = 0.8 so that less
+# sensor noise passes through the network into the action. Every key is documented in
 # training/train.py.
 algo: ppo
 seed: 0
 n_envs: 16
-num_threads: 1            # rayon threads of the simulation: one core (a second run trained beside it)
+num_threads: 1            # rayon threads of the simulation: one core (another run trained beside it)
 torch_threads: 1
-total_timesteps: 2000000
+total_timesteps: 1000000
 # Force tracking weighs 3× the default, as for ppo_pinch.yaml: success wants the grip within ±20 %
 # of the target.
 env_kwargs: {tier: hard, w_force: 3.0, w_saturation: 1.0}
