@@ -8,10 +8,10 @@ the base holds the object (``during="hold"``: the approach and the contact detec
 scripted ones, exploration noise cannot knock the object off its support). ``smoothing`` β
 low-passes the residual, r̄ₜ = β r̄ₜ₋₁ + (1 − β) rₜ (r̄ = 0 at an episode's start): a network
 reading noisy sensors passes their noise on to its output, and the scripted base filters its
-own inputs (measured: without it a residual trained on ``hard`` lost 14 points of success under
-sensor noise alone). The agent observes the env's
-observation followed by ``b`` and the base's phase (0 approach, 1 hold; ``EXTRA_FIELDS``), so
-it knows what it corrects. A zero residual *is* the scripted grasp, bit for bit.
+own inputs (measured under sensor noise alone: a residual trained on ``hard`` lost 14 points
+of success to the scripted grasp without the filter, 4 with β = 0.8). The agent observes the
+env's observation followed by ``b`` and the base's phase (0 approach, 1 hold;
+``EXTRA_FIELDS``), so it knows what it corrects. A zero residual *is* the scripted grasp, bit for bit.
 
 :class:`Residual` holds the rule (used by the benchmark on raw observations);
 :class:`ResidualVecEnv` applies it to an SB3 ``VecEnv`` for training.
