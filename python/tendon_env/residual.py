@@ -143,12 +143,10 @@ class ResidualVecEnv(VecEnvWrapper):
         assert self._state is not None
         done = np.flatnonzero(dones)
         if len(done):
-            # The base's view of each final observation, from a copy of its state.
-            last = np.array(obs, copy=True)
-            for i in done:
-                last[i] = infos[i]["terminal_observation"]
-            aug_last, _ = self.residual.observe(last, {k: v.copy() for k, v in self._state.items()}, np.zeros(self.num_envs, bool))
-            for i in done:
-                infos[i]["terminal_observation"] = aug_last[i]
+            # The base's view of each final observation, from a copy of the finished envs' state.
+            last = np.stack([infos[i]["terminal_observation"] for i in done])
+            aug_last, _ = self.residual.observe(last, {k: v[done].copy() for k, v in self._state.items()}, np.zeros(len(done), bool))
+            for row, i in enumerate(done):
+                infos[i]["terminal_observation"] = aug_last[row]
         aug, self._state = self.residual.observe(obs, self._state, dones)
         return aug, rewards, dones, infos
