@@ -14,7 +14,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tendon_env.residual import Residual, ResidualVecEnv
+from tendon_env.residual import Residual, ResidualVecEnv, residual_kwargs
 from tendon_env.sb3 import TendonVecEnv
 from tendon_env.scripted import ScriptedPinch
 
@@ -108,6 +108,49 @@ def test_observe_resets_the_filter_of_the_envs_that_start() -> None:
     assert np.all(state["residual"][0] == 0.0) and np.all(state["residual"][1] == 0.5)
 
 
+@settings(max_examples=30, deadline=None)
+@given(alpha=st.floats(0.01, 1.0), level=st.floats(-5, 5), steps=st.integers(1, 30))
+def test_the_observation_filter_is_a_first_order_low_pass_reset_at_each_episode_start(alpha, level, steps) -> None:
+    """From an episode's start at o₀, a constant observation o reaches o − (1 − α)ᵏ·(o − o₀) after k
+    steps; the base action and phase the agent sees are not filtered."""
+    res = Residual(scale=0.5, obs_filter=alpha)
+    width = max(s.stop for s in res.base.layout.values())
+    o0, o = np.zeros((1, width), np.float32), np.full((1, width), level, np.float32)
+    aug, state = res.observe(o0, None, np.ones(1, bool))
+    np.testing.assert_array_equal(aug[:, :width], o0)
+    for _ in range(steps):
+        aug, state = res.observe(o, state, np.zeros(1, bool))
+        assert np.array_equal(aug[:, width:width + 6], state["base_action"])
+    np.testing.assert_allclose(aug[0, :width], level * (1 - (1 - alpha) ** steps), rtol=1e-4, atol=1e-5)
+    aug, state = res.observe(o0, state, np.ones(1, bool))  # a new episode starts at its own observation
+    np.testing.assert_array_equal(aug[:, :width], o0)
+
+
+def test_a_zero_residual_with_filtered_observations_is_still_the_scripted_grasp() -> None:
+    """The base reads the raw observation whatever the agent sees."""
+    n = 2
+    base, res = TendonVecEnv(n, num_threads=1, tier="sensing"), ResidualVecEnv(TendonVecEnv(n, num_threads=1, tier="sensing"), obs_filter=0.3)
+    base.seed(5)
+    res.seed(5)
+    scripted = ScriptedPinch(base)
+    obs, aug = base.reset(), res.reset()
+    state, starts, width, differs = None, np.ones(n, bool), obs.shape[1], False
+    for _ in range(120):
+        action, state = scripted.predict(obs, state, starts)
+        assert np.array_equal(aug[:, res.observation_layout["base_action"]], action)
+        differs |= not np.array_equal(aug[:, :width], obs)
+        obs, rewards, starts, _ = base.step(action)
+        aug, rewards_r, _, _ = res.step(np.zeros((n, 6), np.float32))
+        assert np.array_equal(rewards, rewards_r)
+    assert differs  # the agent did see filtered observations
+
+
+@pytest.mark.parametrize("obs_filter", [0.0, -0.5, 1.5, float("nan"), "x"])
+def test_bad_observation_filters_are_refused(obs_filter) -> None:
+    with pytest.raises(ValueError, match="obs_filter"):
+        Residual(obs_filter=obs_filter)
+
+
 @pytest.mark.parametrize("smoothing", [-0.1, 1.0, float("nan"), "high"])
 def test_bad_smoothing_is_refused(smoothing) -> None:
     with pytest.raises(ValueError, match="smoothing"):
@@ -137,10 +180,35 @@ def test_train_a_residual_policy_and_benchmark_it(tmp_path) -> None:
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-3000:]
     assert [line.startswith("| ppo+scripted:res |") for line in (bench / "benchmark.md").read_text().splitlines()].count(True) == 1
+    sys.path.insert(0, str(ROOT / "training"))
+    try:
+        from benchmark import Policy
+
+        assert Policy(str(out / "best"))._residual.smoothing == 0.9  # the benchmark deploys behind deploy_smoothing
+    finally:
+        sys.path.remove(str(ROOT / "training"))
 
 
 def test_train_rejects_a_malformed_residual(tmp_path) -> None:
     bad = tmp_path / "bad.yaml"
-    bad.write_text((ROOT / "training" / "configs" / "tiny_residual.yaml").read_text().replace("residual: {scale: 0.2}", "residual: {scal: 0.2}"))
+    bad.write_text((ROOT / "training" / "configs" / "tiny_residual.yaml").read_text().replace("residual: {scale: 0.2,", "residual: {scal: 0.2,"))
     done = subprocess.run([sys.executable, str(ROOT / "training" / "train.py"), str(bad), "--out", str(tmp_path / "o")], capture_output=True, text=True, timeout=600)
     assert done.returncode != 0 and "residual" in done.stderr
+
+
+def test_deployment_smoothing_replaces_the_training_one_only_when_deployed() -> None:
+    cfg = {"scale": 0.3, "during": "hold", "smoothing": 0.8, "deploy_smoothing": 0.95}
+    assert residual_kwargs(cfg, deploy=False) == {"scale": 0.3, "during": "hold", "smoothing": 0.8}
+    assert residual_kwargs(cfg, deploy=True) == {"scale": 0.3, "during": "hold", "smoothing": 0.95}
+    assert residual_kwargs({"scale": 0.3, "smoothing": 0.8}, deploy=True) == {"scale": 0.3, "smoothing": 0.8}
+    with pytest.raises(ValueError, match="smooth"):
+        residual_kwargs({"smooth": 0.8}, deploy=True)
+
+
+@pytest.mark.parametrize("bad", ["deploy_smoothing: 1.5", "obs_filter: 0", "during: always"])
+def test_train_rejects_bad_residual_values_naming_them(tmp_path, bad) -> None:
+    cfg = tmp_path / "bad.yaml"
+    cfg.write_text((ROOT / "training" / "configs" / "tiny_residual.yaml").read_text().replace("deploy_smoothing: 0.9", bad))
+    done = subprocess.run([sys.executable, str(ROOT / "training" / "train.py"), str(cfg), "--out", str(tmp_path / "o")], capture_output=True, text=True, timeout=600)
+    name = bad.split(":")[0]
+    assert done.returncode != 0 and name in done.stderr and "Traceback" not in done.stderr, done.stderr[-2000:]

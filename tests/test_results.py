@@ -80,6 +80,16 @@ def test_the_committed_benchmark_has_headroom_and_a_working_default() -> None:
     assert all(res["random"][0] <= min(res[g][0] for g in grasps) for res in table.values())
 
 
+def test_the_shipped_learned_policy_is_at_least_the_scripted_grasp_on_every_tier() -> None:
+    """Issue 11's bar (point estimates, 200 held-out episodes per tier): ≥ the scripted grasp on
+    every tier, ≥ 0.9 on `default`, `shapes` and `force_tracking`."""
+    table = summary((RESULTS / "benchmark.md").read_text())
+    for tier, res in table.items():
+        assert res[LEARNED][0] >= res["scripted"][0], tier
+    for tier in ("default", "shapes", "force_tracking"):
+        assert table[tier][LEARNED][0] >= 0.9, tier
+
+
 def test_the_residual_policy_generalises_where_ppo_trained_on_default_does_not() -> None:
     """Trained on `hard`, the shipped policy beats PPO trained on `default` on every tier that
     `default` does not cover (point estimates)."""

@@ -123,9 +123,9 @@ class Policy:
         with open(root / "vecnormalize.pkl", "rb") as f:
             self._norm = pickle.load(f)
         if cfg.get("residual") is not None:  # a correction on top of the scripted grasp
-            from tendon_env.residual import Residual
+            from tendon_env.residual import Residual, residual_kwargs
 
-            self._residual = Residual(**cfg["residual"])
+            self._residual = Residual(**residual_kwargs(cfg["residual"], deploy=True))
             algo = f"{algo}+scripted"
         self.name = f"{algo}:{name}"
 

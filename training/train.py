@@ -8,9 +8,10 @@ arguments), ``hyperparams`` (the SB3 algorithm's keyword arguments), ``eval`` (`
 ``episodes``, ``seed``: evaluation on a fixed seed set, the same every time), and
 ``checkpoint_every_steps``, ``torch_threads`` (PyTorch's intra-op threads, default 1: the
 network is small and the simulation's rayon pool wants the cores) and ``residual`` (optional,
-``{scale: s, during: all | hold, smoothing: β}``: the policy learns a correction of at most
-``s`` per action component on top of the scripted grasp, in every phase or only while it holds,
-low-passed with β, ``tendon_env.residual``).
+``{scale: s, during: all | hold, smoothing: β, obs_filter: α, deploy_smoothing: β'}``: the
+policy learns a correction of at most ``s`` per action component on top of the scripted grasp,
+in every phase or only while it holds, low-passed with β (β' when evaluated and deployed, if
+given), from observations low-passed with α, ``tendon_env.residual``).
 
 Writes into ``--out``: ``config.yaml`` (as run), ``model.zip`` + ``vecnormalize.pkl`` (final),
 ``best/`` (best evaluation: model, statistics and config, loadable by benchmark.py), ``checkpoints/`` (periodic, with VecNormalize statistics),
@@ -35,7 +36,7 @@ from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
-from tendon_env.residual import ResidualVecEnv
+from tendon_env.residual import CONFIG_KEYS as RESIDUAL_KEYS, Residual, ResidualVecEnv, residual_kwargs
 from tendon_env.sb3 import TendonVecEnv
 
 ALGOS = {"ppo": PPO, "sac": SAC}
@@ -68,8 +69,14 @@ def load_config(path: Path) -> dict[str, Any]:
     if unknown:
         raise SystemExit(f"{path}: unknown config keys {sorted(unknown)}; accepted: {sorted(KEYS)}")
     res = cfg.get("residual")
-    if res is not None and (not isinstance(res, dict) or set(res) - {"scale", "during", "smoothing"}):
-        raise SystemExit(f"{path}: residual must be a mapping of 'scale', 'during' and 'smoothing', got {res!r}")
+    if res is not None and (not isinstance(res, dict) or set(res) - set(RESIDUAL_KEYS)):
+        raise SystemExit(f"{path}: residual must be a mapping of {', '.join(map(repr, RESIDUAL_KEYS))}, got {res!r}")
+    if res is not None:
+        for deploy in (False, True):
+            try:
+                Residual(**residual_kwargs(res, deploy))
+            except ValueError as e:
+                raise SystemExit(f"{path}: {'residual deploy_smoothing: ' if deploy else ''}{e}") from None
     if cfg.get("algo") not in ALGOS:
         raise SystemExit(f"{path}: algo must be one of {sorted(ALGOS)}, got {cfg.get('algo')!r}")
     return cfg
@@ -166,10 +173,11 @@ def plot_curve(out: Path) -> None:
     plt.close(fig)
 
 
-def make_env(cfg: dict[str, Any], n_envs: int) -> VecMonitor:
+def make_env(cfg: dict[str, Any], n_envs: int, deploy: bool = False) -> VecMonitor:
+    """The training env (``deploy``: the evaluation env, with the residual's deployment filter)."""
     env: VecEnv = TendonVecEnv(n_envs, num_threads=cfg.get("num_threads", 0), **cfg.get("env_kwargs", {}))
     if cfg.get("residual") is not None:
-        env = ResidualVecEnv(env, **cfg["residual"])
+        env = ResidualVecEnv(env, **residual_kwargs(cfg["residual"], deploy))
     return VecMonitor(env)
 
 
@@ -210,7 +218,7 @@ def train(cfg: dict[str, Any], out: Path, resume: bool = False, report: Report |
         env.seed(cfg["seed"])
         model = algo("MlpPolicy", env, seed=cfg["seed"], device="cpu", tensorboard_log=str(out / "tb"), verbose=0, **cfg.get("hyperparams", {}))
     ev = cfg.get("eval", {})
-    eval_env = VecNormalize(make_env(cfg, min(16, ev.get("episodes", 32))), training=False, norm_reward=False, clip_obs=norm.get("clip_obs", 10.0))
+    eval_env = VecNormalize(make_env(cfg, min(16, ev.get("episodes", 32)), deploy=True), training=False, norm_reward=False, clip_obs=norm.get("clip_obs", 10.0))
     # On resume, keep the evaluations up to the checkpoint; the wall time continues from the last one.
     wall0, best = resume_eval_log(out, model.num_timesteps) if resume else (0.0, -np.inf)
     start = time.time() - wall0

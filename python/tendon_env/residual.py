@@ -9,9 +9,11 @@ scripted ones, exploration noise cannot knock the object off its support). ``smo
 low-passes the residual, r̄ₜ = β r̄ₜ₋₁ + (1 − β) rₜ (r̄ = 0 at an episode's start): a network
 reading noisy sensors passes their noise on to its output, and the scripted base filters its
 own inputs (measured under sensor noise alone: a residual trained on ``hard`` lost 14 points
-of success to the scripted grasp without the filter, 4 with β = 0.8). The agent observes the
-env's observation followed by ``b`` and the base's phase (0 approach, 1 hold;
-``EXTRA_FIELDS``), so it knows what it corrects. A zero residual *is* the scripted grasp, bit for bit.
+of success to the scripted grasp without the filter, 4 with β = 0.8). ``obs_filter`` α
+low-passes the observation the agent sees instead (its inputs rather than its output; the base
+still reads the raw one). A policy can be deployed behind a heavier output filter than it was
+trained with (a config's ``deploy_smoothing``, :func:`residual_kwargs`). The agent observes the env's (filtered) observation followed by ``b``
+and the base's phase (0 approach, 1 hold; ``EXTRA_FIELDS``), so it knows what it corrects. A zero residual *is* the scripted grasp, bit for bit.
 
 :class:`Residual` holds the rule (used by the benchmark on raw observations);
 :class:`ResidualVecEnv` applies it to an SB3 ``VecEnv`` for training.
@@ -44,14 +46,19 @@ class Residual:
             number or six, each in (0, 2] [1].
         during: ``"all"`` (every step) or ``"hold"`` (only once the base holds the object).
         smoothing: β in [0, 1) of the residual's low-pass filter (0: none) [1].
+        obs_filter: α in (0, 1], the weight of the newest observation in the low-pass of the
+            env observation the agent sees, ōₜ = α oₜ + (1 − α) ōₜ₋₁ (ō = o at an episode's
+            start; 1: none); the base always reads the raw observation [1].
     """
 
-    def __init__(self, env: Any = None, scale: float | list[float] = 0.2, during: str = "all", smoothing: float = 0.0) -> None:
+    def __init__(self, env: Any = None, scale: float | list[float] = 0.2, during: str = "all", smoothing: float = 0.0, obs_filter: float = 1.0) -> None:
         if during not in ("all", "hold"):
             raise ValueError(f"residual during must be 'all' or 'hold', got {during!r}")
         if not (isinstance(smoothing, (int, float)) and 0.0 <= smoothing < 1.0):
             raise ValueError(f"residual smoothing must be a number in [0, 1), got {smoothing!r}")
-        self.during, self.smoothing = during, float(smoothing)
+        if not (isinstance(obs_filter, (int, float)) and 0.0 < obs_filter <= 1.0):
+            raise ValueError(f"residual obs_filter must be a number in (0, 1], got {obs_filter!r}")
+        self.during, self.smoothing, self.obs_filter = during, float(smoothing), float(obs_filter)
         try:
             s = np.asarray(scale, dtype=np.float64)
         except (TypeError, ValueError):
@@ -68,14 +75,23 @@ class Residual:
         state["base_action"] = base_action
         if "residual" not in state:
             state["residual"] = np.zeros_like(base_action)
-        state["residual"][np.asarray(starts, bool)] = 0.0
-        return self.augment(obs, state), state
+        start = np.asarray(starts, bool)
+        state["residual"][start] = 0.0
+        o = np.asarray(obs, np.float32)
+        if self.obs_filter < 1.0:
+            if "obs" not in state:
+                state["obs"] = o.copy()
+            a = np.float32(self.obs_filter)
+            state["obs"] = np.where(start[:, None], o, a * o + (np.float32(1.0) - a) * state["obs"])
+        else:
+            state["obs"] = o
+        return self.augment(state), state
 
     @staticmethod
-    def augment(obs: np.ndarray, state: dict[str, np.ndarray]) -> np.ndarray:
-        """The agent's observation: ``obs`` followed by the base's action and phase."""
-        extra = [state["base_action"], state["phase"][:, None]]
-        return np.concatenate([np.asarray(obs, np.float32), *(np.asarray(e, np.float32) for e in extra)], axis=1)
+    def augment(state: dict[str, np.ndarray]) -> np.ndarray:
+        """The agent's observation: the (filtered) env observation followed by the base's action and phase."""
+        extra = [state["obs"], state["base_action"], state["phase"][:, None]]
+        return np.concatenate([np.asarray(e, np.float32).reshape(len(state["obs"]), -1) for e in extra], axis=1)
 
     def act(self, residual: np.ndarray, state: dict[str, np.ndarray]) -> np.ndarray:
         """The env's action: the base's last action plus the scaled, filtered residual, clipped
@@ -111,6 +127,25 @@ def _extra_bounds() -> tuple[np.ndarray, np.ndarray]:
     return low, high
 
 
+#: The keys of a training config's ``residual`` mapping (training/train.py).
+CONFIG_KEYS = ("scale", "during", "smoothing", "obs_filter", "deploy_smoothing")
+
+
+def residual_kwargs(config: dict[str, Any], deploy: bool) -> dict[str, Any]:
+    """:class:`Residual`'s arguments from a training config's ``residual`` mapping: for training
+    (``deploy=False``) or for evaluation and deployment (``deploy=True``), where
+    ``deploy_smoothing``, if given, replaces ``smoothing``. A policy trained with a light filter
+    can be deployed behind a heavier one: its corrections are slow, the sensor noise it passes on
+    is not (measured: training/policies/ppo_residual_pinch/README.md)."""
+    unknown = set(config) - set(CONFIG_KEYS)
+    if unknown:
+        raise ValueError(f"residual: unknown keys {sorted(unknown)}; accepted: {list(CONFIG_KEYS)}")
+    kwargs = {k: v for k, v in config.items() if k != "deploy_smoothing"}
+    if deploy and config.get("deploy_smoothing") is not None:
+        kwargs["smoothing"] = config["deploy_smoothing"]
+    return kwargs
+
+
 class ResidualVecEnv(VecEnvWrapper):
     """An SB3 ``VecEnv`` whose actions are residuals on the scripted grasp (module docstring).
 
@@ -118,8 +153,8 @@ class ResidualVecEnv(VecEnvWrapper):
     there, so value bootstrapping at a time limit sees the same features as every other step.
     """
 
-    def __init__(self, venv: VecEnv, scale: float | list[float] = 0.2, during: str = "all", smoothing: float = 0.0) -> None:
-        self.residual = Residual(venv, scale, during, smoothing)
+    def __init__(self, venv: VecEnv, scale: float | list[float] = 0.2, during: str = "all", smoothing: float = 0.0, obs_filter: float = 1.0) -> None:
+        self.residual = Residual(venv, scale, during, smoothing, obs_filter)
         super().__init__(venv, observation_space=Residual.observation_space(venv.observation_space), action_space=venv.action_space)
         self._state: dict[str, np.ndarray] | None = None
 

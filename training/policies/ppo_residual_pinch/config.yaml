@@ -12,6 +12,7 @@ residual:
   scale: 0.2
   during: hold
   smoothing: 0.8
+  deploy_smoothing: 0.95
 normalize:
   norm_obs: true
   norm_reward: true
