@@ -69,9 +69,9 @@ def load_config(path: Path) -> dict[str, Any]:
     if unknown:
         raise SystemExit(f"{path}: unknown config keys {sorted(unknown)}; accepted: {sorted(KEYS)}")
     res = cfg.get("residual")
-    if res is not None and (not isinstance(res, dict) or set(res) - set(RESIDUAL_KEYS)):
+    if res is not None and not isinstance(res, dict):
         raise SystemExit(f"{path}: residual must be a mapping of {', '.join(map(repr, RESIDUAL_KEYS))}, got {res!r}")
-    if res is not None:
+    if res is not None:  # unknown keys and bad values, named by residual_kwargs and Residual
         for deploy in (False, True):
             try:
                 Residual(**residual_kwargs(res, deploy))

@@ -79,10 +79,8 @@ class Residual:
         state["residual"][start] = 0.0
         o = np.asarray(obs, np.float32)
         if self.obs_filter < 1.0:
-            if "obs" not in state:
-                state["obs"] = o.copy()
             a = np.float32(self.obs_filter)
-            state["obs"] = np.where(start[:, None], o, a * o + (np.float32(1.0) - a) * state["obs"])
+            state["obs"] = np.where(start[:, None], o, a * o + (np.float32(1.0) - a) * state.get("obs", o))
         else:
             state["obs"] = o
         return self.augment(state), state
@@ -153,8 +151,9 @@ class ResidualVecEnv(VecEnvWrapper):
     there, so value bootstrapping at a time limit sees the same features as every other step.
     """
 
-    def __init__(self, venv: VecEnv, scale: float | list[float] = 0.2, during: str = "all", smoothing: float = 0.0, obs_filter: float = 1.0) -> None:
-        self.residual = Residual(venv, scale, during, smoothing, obs_filter)
+    def __init__(self, venv: VecEnv, **residual: Any) -> None:
+        """``residual``: :class:`Residual`'s keyword arguments (scale, during, smoothing, obs_filter)."""
+        self.residual = Residual(venv, **residual)
         super().__init__(venv, observation_space=Residual.observation_space(venv.observation_space), action_space=venv.action_space)
         self._state: dict[str, np.ndarray] | None = None
 
