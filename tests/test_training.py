@@ -182,3 +182,41 @@ def test_evaluate_counts_a_fixed_number_of_episodes_per_env() -> None:
     mean, success = train_mod.evaluate(Model(), FakeEnv(), episodes=8, seed=5)
     assert success == 0.5, "4 episodes of each env"
     assert mean == 5.0  # (4·0 + 4·10) / 8
+
+
+def _benchmark_module():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("benchmark", ROOT / "training" / "benchmark.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault("benchmark", mod)  # its dataclasses look their module up by name
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_the_report_names_exactly_the_tiers_whose_intervals_separate_two_grasps() -> None:
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    bench = _benchmark_module()
+
+    def row(k: int, n: int) -> dict[str, float]:
+        lo, hi = bench.wilson(k, n)
+        return {"success": k / n, "ci_lo": lo, "ci_hi": hi}
+
+    @settings(max_examples=200, deadline=None)
+    @given(st.integers(1, 500), st.lists(st.tuples(st.integers(0, 500), st.integers(0, 500), st.integers(0, 500)), min_size=1, max_size=4))
+    def check(n: int, counts: list[tuple[int, int, int]]) -> None:
+        rows = {f"t{i}": {"random": row(min(r, n), n), "a": row(min(a, n), n), "b": row(min(b, n), n)} for i, (r, a, b) in enumerate(counts)}
+        listed = "\n".join(bench.separations(rows))
+        for tier, res in rows.items():
+            disjoint = res["a"]["ci_lo"] > res["b"]["ci_hi"] or res["b"]["ci_lo"] > res["a"]["ci_hi"]
+            better, worse = ("a", "b") if res["a"]["success"] > res["b"]["success"] else ("b", "a")
+            assert (f"- `{tier}`: {better} > {worse}" in listed) == disjoint
+            assert "random" not in listed  # the floor is never a side of a separation
+        assert ("none" in listed) == (listed.count("- `") == 0)
+
+    check()
+    # A hand-computed case: 0.95 of 400 against 0.88 of 400 is disjoint; against 0.93, not.
+    assert bench.separations({"sensing": {"a": row(380, 400), "b": row(352, 400)}}) == ["- `sensing`: a > b"]
+    assert bench.separations({"sensing": {"a": row(380, 400), "b": row(372, 400)}}) == ["- none: on every tier the grasps' intervals overlap"]

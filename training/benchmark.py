@@ -468,6 +468,19 @@ def summary(rows: dict[str, dict[str, dict[str, float]]]) -> list[str]:
     return lines
 
 
+def separations(rows: dict[str, dict[str, dict[str, float]]]) -> list[str]:
+    """Per tier, the pairs of grasps (random left out: it is the floor) whose 95 % intervals are
+    disjoint, better one first: where the benchmark tells two policies apart."""
+    lines = []
+    for tier, res in rows.items():
+        names = [n for n in res if n != "random"]
+        pairs = [(a, b) if res[a]["success"] > res[b]["success"] else (b, a)
+                 for k, a in enumerate(names) for b in names[k + 1:] if res[a]["ci_lo"] > res[b]["ci_hi"] or res[b]["ci_lo"] > res[a]["ci_hi"]]
+        if pairs:
+            lines.append(f"- `{tier}`: " + "; ".join(f"{a} > {b}" for a, b in pairs))
+    return lines or ["- none: on every tier the grasps' intervals overlap"]
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--policy", action="append", required=True, help="'scripted', 'random' or a training output directory")
@@ -526,6 +539,8 @@ def main(argv: list[str] | None = None) -> None:
         "Every episode's drawn conditions and results: [`episodes.csv`](episodes.csv).", "",
         "## Success by tier (95 % Wilson interval)", "",
         *summary(rows), "",
+        "Tiers that separate two grasps (disjoint 95 % intervals):", "",
+        *separations(rows), "",
     ]
     if not a.no_media:
         lines += ["![success against each varied condition](success_vs_conditions.png)", "", "![traces](traces.png)", ""]
