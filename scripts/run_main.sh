@@ -7,5 +7,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out="${1:-results}"
-. scripts/env.sh "sb3,plots"
+. scripts/env.sh "train"  # SB3, matplotlib, moviepy, tqdm and PyYAML (a policy directory holds its config.yaml)
 "$PY" training/benchmark.py --policy scripted --policy training/policies/ppo_residual_pinch --episodes 400 --out "$out"

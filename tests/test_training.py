@@ -220,3 +220,36 @@ def test_the_report_names_exactly_the_tiers_whose_intervals_separate_two_grasps(
     # A hand-computed case: 0.95 of 400 against 0.88 of 400 is disjoint; against 0.93, not.
     assert bench.separations({"sensing": {"a": row(380, 400), "b": row(352, 400)}}) == ["- `sensing`: a > b"]
     assert bench.separations({"sensing": {"a": row(380, 400), "b": row(372, 400)}}) == ["- none: on every tier the grasps' intervals overlap"]
+
+
+def test_the_main_command_installs_every_package_the_benchmark_imports() -> None:
+    """scripts/run_main.sh installs one extra into a fresh virtualenv; every third-party module
+    benchmark.py imports (but Ray, only for --ray) must come with it, directly or through its
+    dependencies: a missing one breaks the main command on a fresh machine only."""
+    import ast
+    import re
+    from importlib import metadata
+
+    from packaging.requirements import Requirement
+
+    extra = re.search(r'env\.sh "([^"]+)"', (ROOT / "scripts" / "run_main.sh").read_text()).group(1)
+
+    def closure(dist: str, extras: frozenset[str], seen: set[tuple[str, frozenset[str]]]) -> set[str]:
+        """Distribution names that `pip install dist[extras]` brings (the extras may name the
+        package itself, as `train` names `tendon_env[sb3,plots]`)."""
+        key = (dist.lower().replace("_", "-"), extras)
+        if key not in seen:
+            seen.add(key)
+            for req in map(Requirement, metadata.requires(dist) or []):
+                if req.marker is None or any(req.marker.evaluate({"extra": e}) for e in extras):
+                    closure(req.name, frozenset(req.extras), seen)
+        return {name for name, _ in seen}
+
+    installed = closure("tendon_env", frozenset(extra.split(",")), set())
+    tree = ast.parse((ROOT / "training" / "benchmark.py").read_text())
+    modules = {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    modules |= {n.module.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module and n.level == 0}
+    third_party = modules - set(sys.stdlib_module_names) - {"tendon_env", "ray_cluster", "ray", "__future__"}
+    dists = metadata.packages_distributions()
+    for mod in sorted(third_party):
+        assert any(d.lower().replace("_", "-") in installed for d in dists[mod]), f"{mod} ({dists[mod]}) is not installed by the extra {extra!r}"
