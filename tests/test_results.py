@@ -1,6 +1,7 @@
-"""The committed benchmark (results/benchmark.md and results/episodes.csv) is what the committed
-code and the shipped policies give — a fixed subset of it is regenerated and compared exactly —,
-its summary is computed from its episodes, and it has the headroom the benchmark needs."""
+"""The committed benchmarks (results/ from the main command, results/ppo_on_default/ for PPO
+trained on `default`) are what the committed code and the shipped policies give — a fixed subset
+of each is regenerated and compared exactly —, their summaries are computed from their episodes,
+and they have the headroom the benchmark needs."""
 
 from __future__ import annotations
 
@@ -12,10 +13,13 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-RESULTS = ROOT / "results"
+RESULTS = ROOT / "results"  # the main command's report
+PLAIN_RESULTS = RESULTS / "ppo_on_default"  # PPO trained on `default` alone, for comparison
 LEARNED = "ppo+scripted:ppo_residual_pinch"  # the shipped learned policy
-PLAIN = "ppo:ppo_pinch"  # PPO trained on `default` alone, for comparison
-POLICIES = ["training/policies/ppo_residual_pinch", "training/policies/ppo_pinch"]
+PLAIN = "ppo:ppo_pinch"
+# Each report: its directory and the policies its command runs (besides random, always there).
+REPORTS = {"main": (RESULTS, ["scripted", "training/policies/ppo_residual_pinch"]),
+           "ppo_on_default": (PLAIN_RESULTS, ["scripted", "training/policies/ppo_pinch"])}
 
 
 def summary(report: str) -> dict[str, dict[str, tuple[float, float, float]]]:
@@ -42,23 +46,27 @@ def episodes(path: Path) -> list[dict[str, str]]:
 
 
 @pytest.mark.slow
-def test_a_fixed_subset_of_the_committed_benchmark_is_reproduced(tmp_path) -> None:
-    """The first 6 seeds of three tiers, every policy of the main command, row for row."""
+@pytest.mark.parametrize("report", list(REPORTS))
+def test_a_fixed_subset_of_the_committed_benchmark_is_reproduced(report, tmp_path) -> None:
+    """The first 6 seeds of three tiers, every policy of the report's command, row for row."""
+    out, policies = REPORTS[report]
     tiers = ["default", "shapes", "hard"]
-    cmd = [sys.executable, "training/benchmark.py", "--policy", "scripted", *[x for p in POLICIES for x in ("--policy", p)], "--episodes", "6",
+    cmd = [sys.executable, "training/benchmark.py", *[x for p in policies for x in ("--policy", p)], "--episodes", "6",
            *[x for t in tiers for x in ("--tier", t)], "--no-media", "--out", str(tmp_path)]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=1200, cwd=ROOT)
     assert done.returncode == 0, done.stderr[-4000:]
     fresh = episodes(tmp_path / "episodes.csv")
     first = min(int(r["seed"]) for r in fresh)
-    committed = [r for r in episodes(RESULTS / "episodes.csv") if r["tier"] in tiers and int(r["seed"]) < first + 6]
-    assert len(fresh) == 3 * 4 * 6  # tiers × (scripted, 2 learned, random) × seeds
+    committed = [r for r in episodes(out / "episodes.csv") if r["tier"] in tiers and int(r["seed"]) < first + 6]
+    assert len(fresh) == 3 * (len(policies) + 1) * 6  # tiers × (policies, random) × seeds
     assert fresh == committed
 
 
-def test_the_committed_summary_is_computed_from_its_episodes() -> None:
-    rows = episodes(RESULTS / "episodes.csv")
-    table = summary((RESULTS / "benchmark.md").read_text())
+@pytest.mark.parametrize("report", list(REPORTS))
+def test_the_committed_summary_is_computed_from_its_episodes(report) -> None:
+    out, _ = REPORTS[report]
+    rows = episodes(out / "episodes.csv")
+    table = summary((out / "benchmark.md").read_text())
     assert set(table) == {r["tier"] for r in rows}
     for tier, res in table.items():
         for name, (rate, _, _) in res.items():
@@ -67,21 +75,34 @@ def test_the_committed_summary_is_computed_from_its_episodes() -> None:
             assert rate == round(sum(r["success"] == "1" for r in eps) / len(eps), 3), (tier, name)
 
 
+def separated(res: dict[str, tuple[float, float, float]], a: str, b: str) -> bool:
+    return res[a][1] > res[b][2] or res[b][1] > res[a][2]
+
+
 def test_the_committed_benchmark_has_headroom_and_a_working_default() -> None:
     table = summary((RESULTS / "benchmark.md").read_text())
     assert list(table) == ["nominal", "default", "shapes", "force_tracking", "disturbances", "sensing", "model_error", "hard"]
-    grasps = ["scripted", LEARNED, PLAIN]
+    grasps = ["scripted", LEARNED]
     # Every shipped grasp still holds Pinch-v1's default episodes.
     assert all(table["default"][g][0] >= 0.95 for g in grasps)
-    # Headroom: on `hard` every grasp breaks; at least one tier separates the scripted grasp from
-    # a learned one (disjoint intervals); the random policy is the floor everywhere.
+    # Headroom: on `hard` every grasp breaks; at least one tier separates the shipped learned
+    # policy from the scripted grasp (disjoint intervals); the random policy is the floor.
     assert all(table["hard"][g][0] < 0.95 for g in grasps)
-    assert any(res["scripted"][1] > res[g][2] or res[g][1] > res["scripted"][2] for res in table.values() for g in (LEARNED, PLAIN))
+    assert any(separated(res, "scripted", LEARNED) for res in table.values())
     assert all(res["random"][0] <= min(res[g][0] for g in grasps) for res in table.values())
 
 
+def test_the_report_lists_the_tiers_that_separate_two_grasps() -> None:
+    """The report's list of separating tiers is what its own summary table says."""
+    report = (RESULTS / "benchmark.md").read_text()
+    table = summary(report)
+    listed = report.split("Tiers that separate two grasps")[1].split("\n## ")[0]
+    for tier, res in table.items():
+        assert (f"- `{tier}`:" in listed) == separated(res, "scripted", LEARNED), tier
+
+
 def test_the_shipped_learned_policy_is_at_least_the_scripted_grasp_on_every_tier() -> None:
-    """Issue 11's bar (point estimates, 200 held-out episodes per tier): ≥ the scripted grasp on
+    """Issue 11's bar (point estimates, ≥ 200 held-out episodes per tier): ≥ the scripted grasp on
     every tier, ≥ 0.9 on `default`, `shapes` and `force_tracking`."""
     table = summary((RESULTS / "benchmark.md").read_text())
     for tier, res in table.items():
@@ -90,12 +111,24 @@ def test_the_shipped_learned_policy_is_at_least_the_scripted_grasp_on_every_tier
         assert table[tier][LEARNED][0] >= 0.9, tier
 
 
+def test_ppo_on_default_holds_default_and_breaks_where_default_does_not_reach() -> None:
+    """PPO trained on `default` alone holds its own set and is separated from the scripted grasp
+    on a tier it never saw: the benchmark resolves policies that did not learn the conditions."""
+    table = summary((PLAIN_RESULTS / "benchmark.md").read_text())
+    assert table["default"][PLAIN][0] >= 0.95
+    assert any(separated(table[t], "scripted", PLAIN) for t in ("shapes", "sensing", "model_error", "hard"))
+
+
 def test_the_residual_policy_generalises_where_ppo_trained_on_default_does_not() -> None:
     """Trained on `hard`, the shipped policy beats PPO trained on `default` on every tier that
-    `default` does not cover (point estimates)."""
-    table = summary((RESULTS / "benchmark.md").read_text())
+    `default` does not cover, on the same episodes (the seeds both reports ran)."""
+    main, plain = episodes(RESULTS / "episodes.csv"), episodes(PLAIN_RESULTS / "episodes.csv")
+    seeds = {r["seed"] for r in plain}
     for tier in ("shapes", "sensing", "model_error", "hard"):
-        assert table[tier][LEARNED][0] > table[tier][PLAIN][0], tier
+        learned = [r["success"] == "1" for r in main if r["tier"] == tier and r["policy"] == LEARNED and r["seed"] in seeds]
+        other = [r["success"] == "1" for r in plain if r["tier"] == tier and r["policy"] == PLAIN]
+        assert len(learned) == len(other) >= 200, tier
+        assert sum(learned) > sum(other), tier
 
 
 @pytest.mark.parametrize("name", ["ppo_residual_pinch", "ppo_pinch"])

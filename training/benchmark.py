@@ -464,7 +464,7 @@ def summary(rows: dict[str, dict[str, dict[str, float]]]) -> list[str]:
     names = list(next(iter(rows.values())))
     lines = ["| tier | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
     for tier, res in rows.items():
-        lines.append(f"| `{tier}` | " + " | ".join(f"{m['success']:.3f} ({m['ci_lo']:.2f}–{m['ci_hi']:.2f})" for m in res.values()) + " |")
+        lines.append(f"| `{tier}` | " + " | ".join(f"{m['success']:.3f} ({m['ci_lo']:.3f}–{m['ci_hi']:.3f})" for m in res.values()) + " |")
     return lines
 
 
