@@ -184,21 +184,20 @@ def test_evaluate_counts_a_fixed_number_of_episodes_per_env() -> None:
     assert mean == 5.0  # (4·0 + 4·10) / 8
 
 
-def _benchmark_module():
-    import importlib.util
+def _training_module(name: str):
+    """A module of training/ (the scripts import their neighbours by name, as when run)."""
+    import importlib
 
-    spec = importlib.util.spec_from_file_location("benchmark", ROOT / "training" / "benchmark.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("benchmark", mod)  # its dataclasses look their module up by name
-    spec.loader.exec_module(mod)
-    return mod
+    if str(ROOT / "training") not in sys.path:
+        sys.path.insert(0, str(ROOT / "training"))
+    return importlib.import_module(name)
 
 
 def test_the_report_names_exactly_the_tiers_whose_intervals_separate_two_grasps() -> None:
     from hypothesis import given, settings
     from hypothesis import strategies as st
 
-    bench = _benchmark_module()
+    bench = _training_module("benchmark")
 
     def row(k: int, n: int) -> dict[str, float]:
         lo, hi = bench.wilson(k, n)
@@ -253,3 +252,36 @@ def test_the_main_command_installs_every_package_the_benchmark_imports() -> None
     dists = metadata.packages_distributions()
     for mod in sorted(third_party):
         assert any(d.lower().replace("_", "-") in installed for d in dists[mod]), f"{mod} ({dists[mod]}) is not installed by the extra {extra!r}"
+
+
+def test_the_separation_probability_is_the_exact_binomial_sum() -> None:
+    import math
+
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    power, bench = _training_module("power"), _training_module("benchmark")
+
+    @settings(max_examples=30, deadline=None)
+    @given(st.integers(1, 40), st.floats(0.0, 1.0), st.floats(0.0, 1.0))
+    def check(n: int, pa: float, pb: float) -> None:
+        pmf = lambda k, p: math.comb(n, k) * p**k * (1 - p) ** (n - k)  # noqa: E731
+        assert np.allclose(power.binomial_pmf(n, pa), [pmf(k, pa) for k in range(n + 1)], atol=1e-12)
+        brute = sum(pmf(i, pa) * pmf(j, pb) for i in range(n + 1) for j in range(n + 1)
+                    if bench.wilson(i, n)[0] > bench.wilson(j, n)[1] or bench.wilson(j, n)[0] > bench.wilson(i, n)[1])
+        assert math.isclose(power.separation_probability(pa, pb, n), brute, abs_tol=1e-9)
+
+    check()
+    # Equal policies are rarely separated; a real gap is found more often with more episodes.
+    assert power.separation_probability(0.9, 0.9, 400) < 0.01
+    gains = [power.separation_probability(0.97, 0.8925, n) for n in (100, 200, 400, 800)]
+    assert gains == sorted(gains) and gains[-1] > 0.99
+
+
+def test_power_script_prints_and_rejects_bad_rates() -> None:
+    script = str(ROOT / "training" / "power.py")
+    done = subprocess.run([sys.executable, script, "--success", "0.97", "0.8925", "--episodes", "200", "400"], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines() == ["200 episodes: P(disjoint 95 % intervals) = 0.637", "400 episodes: P(disjoint 95 % intervals) = 0.957"]
+    bad = subprocess.run([sys.executable, script, "--success", "1.2", "0.5"], capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "--success" in bad.stderr
