@@ -60,6 +60,15 @@ def test_train_tiny_config_end_to_end_and_resume(tmp_path) -> None:
     assert wall == sorted(wall)
 
 
+def _training_module(name: str):
+    """A module of training/ (the scripts import their neighbours by name, as when run)."""
+    import importlib
+
+    if str(ROOT / "training") not in sys.path:
+        sys.path.insert(0, str(ROOT / "training"))
+    return importlib.import_module(name)
+
+
 def benchmark(out: Path, *extra: str) -> str:
     cmd = [sys.executable, str(ROOT / "training" / "benchmark.py"), "--policy", "scripted", "--episodes", "4", "--tier", "force_tracking", "--tier", "shapes",
            "--out", str(out), *extra]
@@ -148,11 +157,7 @@ def test_train_rejects_an_unknown_config_key(tmp_path) -> None:
 def test_evaluate_counts_a_fixed_number_of_episodes_per_env() -> None:
     """Env 0 ends an episode every step, env 1 every 10 steps: the first-finished rule would give
     mostly env 0's episodes; the fixed split gives half of each (as SB3's evaluate_policy)."""
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("train", ROOT / "training" / "train.py")
-    train_mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(train_mod)
+    train_mod = _training_module("train")
 
     class FakeEnv:
         num_envs = 2
@@ -182,15 +187,6 @@ def test_evaluate_counts_a_fixed_number_of_episodes_per_env() -> None:
     mean, success = train_mod.evaluate(Model(), FakeEnv(), episodes=8, seed=5)
     assert success == 0.5, "4 episodes of each env"
     assert mean == 5.0  # (4·0 + 4·10) / 8
-
-
-def _training_module(name: str):
-    """A module of training/ (the scripts import their neighbours by name, as when run)."""
-    import importlib
-
-    if str(ROOT / "training") not in sys.path:
-        sys.path.insert(0, str(ROOT / "training"))
-    return importlib.import_module(name)
 
 
 def test_the_report_names_exactly_the_tiers_whose_intervals_separate_two_grasps() -> None:
@@ -266,7 +262,6 @@ def test_the_separation_probability_is_the_exact_binomial_sum() -> None:
     @given(st.integers(1, 40), st.floats(0.0, 1.0), st.floats(0.0, 1.0))
     def check(n: int, pa: float, pb: float) -> None:
         pmf = lambda k, p: math.comb(n, k) * p**k * (1 - p) ** (n - k)  # noqa: E731
-        assert np.allclose(power.binomial_pmf(n, pa), [pmf(k, pa) for k in range(n + 1)], atol=1e-12)
         brute = sum(pmf(i, pa) * pmf(j, pb) for i in range(n + 1) for j in range(n + 1)
                     if bench.wilson(i, n)[0] > bench.wilson(j, n)[1] or bench.wilson(j, n)[0] > bench.wilson(i, n)[1])
         assert math.isclose(power.separation_probability(pa, pb, n), brute, abs_tol=1e-9)

@@ -468,6 +468,12 @@ def summary(rows: dict[str, dict[str, dict[str, float]]]) -> list[str]:
     return lines
 
 
+def disjoint(lo_a: Any, hi_a: Any, lo_b: Any, hi_b: Any) -> Any:
+    """Whether two intervals are disjoint: the benchmark's rule for telling two policies apart
+    (elementwise on numpy arrays)."""
+    return (lo_a > hi_b) | (lo_b > hi_a)
+
+
 def separations(rows: dict[str, dict[str, dict[str, float]]]) -> list[str]:
     """Per tier, the pairs of grasps (random left out: it is the floor) whose 95 % intervals are
     disjoint, better one first: where the benchmark tells two policies apart."""
@@ -475,7 +481,7 @@ def separations(rows: dict[str, dict[str, dict[str, float]]]) -> list[str]:
     for tier, res in rows.items():
         names = [n for n in res if n != "random"]
         pairs = [(a, b) if res[a]["success"] > res[b]["success"] else (b, a)
-                 for k, a in enumerate(names) for b in names[k + 1:] if res[a]["ci_lo"] > res[b]["ci_hi"] or res[b]["ci_lo"] > res[a]["ci_hi"]]
+                 for k, a in enumerate(names) for b in names[k + 1:] if disjoint(res[a]["ci_lo"], res[a]["ci_hi"], res[b]["ci_lo"], res[b]["ci_hi"])]
         if pairs:
             lines.append(f"- `{tier}`: " + "; ".join(f"{a} > {b}" for a, b in pairs))
     return lines or ["- none: on every tier the grasps' intervals overlap"]

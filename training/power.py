@@ -12,24 +12,17 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-from benchmark import wilson  # its neighbour in training/: the interval the report shows
-
-
-def binomial_pmf(n: int, p: float) -> np.ndarray:
-    """P(k successes of n), k = 0…n, summed in log space (n up to thousands)."""
-    k = np.arange(n + 1)
-    if p in (0.0, 1.0):
-        return (k == (n if p == 1.0 else 0)).astype(float)
-    log_comb = np.concatenate([[0.0], np.cumsum(np.log(np.arange(n, 0, -1)) - np.log(np.arange(1, n + 1)))])
-    return np.exp(log_comb + k * np.log(p) + (n - k) * np.log1p(-p))
+from benchmark import disjoint, wilson  # its neighbour in training/: the report's interval and rule
+from scipy.stats import binom
 
 
 def separation_probability(p_a: float, p_b: float, n: int) -> float:
     """P(the intervals of a and b are disjoint) with n episodes each, outcomes independent."""
     bounds = np.array([wilson(k, n) for k in range(n + 1)])
     lo, hi = bounds[:, 0], bounds[:, 1]
-    disjoint = (lo[:, None] > hi[None, :]) | (lo[None, :] > hi[:, None])
-    return float(binomial_pmf(n, p_a) @ disjoint @ binomial_pmf(n, p_b))
+    k = np.arange(n + 1)
+    pmf_a, pmf_b = (np.exp(binom.logpmf(k, n, p)) for p in (p_a, p_b))  # logpmf: pmf overflows for p near 1e-308
+    return float(pmf_a @ disjoint(lo[:, None], hi[:, None], lo[None, :], hi[None, :]) @ pmf_b)
 
 
 def main(argv: list[str] | None = None) -> None:
