@@ -15,3 +15,7 @@ wheel=$(ls dist/tendon_env-*.whl)
 "$VENV/bin/python" -m pip install --force-reinstall --no-deps "$wheel"
 "$VENV/bin/python" -m pip install "${wheel}[$1]" | grep -v "^Requirement already satisfied" || true
 PY="$VENV/bin/python"
+# MKL's AVX2 code path on every machine: on AVX-512 machines MKL picks other float kernels, which
+# moved the learned policies' actions in the 7th digit and so the committed benchmark rows that
+# tests/test_results.py reproduces exactly (measured: 1 of 12 rows differed without it).
+export MKL_CBWR="${MKL_CBWR:-AVX2}"
