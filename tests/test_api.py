@@ -83,7 +83,7 @@ def test_different_seeds_give_different_initial_states() -> None:
     env = gym.make("tendon_env/Pinch-v1")
     o1, i1 = env.reset(seed=1)
     o2, i2 = env.reset(seed=2)
-    assert i1["episode"] != i2["episode"]
+    assert i1["scene"] != i2["scene"]
     assert not np.array_equal(o1, o2)
 
 
@@ -186,8 +186,8 @@ def test_research_kwargs_are_checked() -> None:
 def test_reset_options_fix_the_episode_and_bad_ones_raise() -> None:
     env = gym.make("tendon_env/Pinch-v1")
     _, info = env.reset(seed=0, options={"object_size_m": 0.011, "target_force_n": 3.5, "object_offset_m": (0.001, -0.002)})
-    assert info["episode"]["object"]["size_m"] == 0.011
-    assert list(info["episode"]["object"]["offset_m"]) == [0.001, -0.002]
+    assert info["scene"]["object"]["size_m"] == 0.011
+    assert list(info["scene"]["object"]["offset_m"]) == [0.001, -0.002]
     assert info["target_force_n"] == 3.5
     with pytest.raises(ConfigError, match="object_colour"):
         env.reset(options={"object_colour": "red"})

@@ -16,9 +16,9 @@ NOMINAL = {**tendon_env.nominal_conditions(), "target_force_range_n": (3.0, 3.0)
 def test_nominal_conditions_are_the_scene_defaults() -> None:
     env = gym.make("tendon_env/Pinch-v1", **tendon_env.nominal_conditions())
     _, info = env.reset(seed=3)
-    obj = info["episode"]["object"]
+    obj = info["scene"]["object"]
     assert (obj["size_m"], obj["mass_kg"], obj["friction"], list(obj["offset_m"])) == (0.012, 0.03, 0.8, [0.0, 0.0])
-    assert info["episode"]["tendon_stiffness_scale"] == 1.0
+    assert info["scene"]["tendon_stiffness_scale"] == 1.0
     assert 2.0 <= info["target_force_n"] <= 5.0  # the command is still drawn
     # A scene with another object gives other nominal values.
     other = tendon_env.nominal_conditions({"scene": {"object": {"size_m": 0.01}}})

@@ -91,7 +91,7 @@ def test_reset_info_reports_the_drawn_conditions() -> None:
     _, info = env.reset(seed=3)
     c = info["conditions"]
     assert set(c) >= {"force_profile", "impulses", "pulls", "noise_scale", "obs_latency_steps", "action_latency_steps"}
-    assert info["episode"]["object"]["shape"] in ("box", "cylinder", "sphere", "capsule")
+    assert info["scene"]["object"]["shape"] in ("box", "cylinder", "sphere", "capsule")
     layout = env.unwrapped.observation_layout
     obs, *_ , step_info = env.step(env.action_space.sample())
     assert {"impulse_ns", "pull_force_n"} <= set(step_info)

@@ -130,7 +130,7 @@ def test_a_diverging_simulation_is_reported_truncated_and_reset() -> None:
     assert trunc.all() and not term.any(), "a diverged env ends truncated"
     assert np.isfinite(obs).all(), "the observation is the last valid state, never NaN"
     obs, rew, term, trunc, info = env.step(np.zeros((n, 6), np.float32))  # next-step autoreset
-    assert (rew == 0).all() and info["_episode"].all() and np.isfinite(obs).all()
+    assert (rew == 0).all() and info["_scene"].all() and np.isfinite(obs).all()
 
 
 def test_sb3_vec_env_contract_and_learning(tmp_path) -> None:
@@ -175,7 +175,7 @@ def test_reset_env_and_the_observation_layout_are_public() -> None:
     env.reset(seed=0)
     obs, info = env.reset_env(1, seed=123, options={"target_force_n": 4.0})
     ref, ref_info = single.reset(seed=123, options={"target_force_n": 4.0})
-    assert np.array_equal(obs, ref) and info["episode"] == ref_info["episode"] and info["target_force_n"] == 4.0
+    assert np.array_equal(obs, ref) and info["scene"] == ref_info["scene"] and info["target_force_n"] == 4.0
     assert obs[env.observation_layout["target_force"]][0] == np.float32(4.0)
     # Env 1 continues like the single env; the others are untouched by its reset.
     a = np.random.default_rng(0).uniform(-1, 1, (3, 6)).astype(np.float32)

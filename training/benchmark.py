@@ -69,7 +69,7 @@ class Episode:
 
 def drawn_conditions(info: dict[str, Any]) -> dict[str, float | str]:
     """The conditions an episode drew (from its reset info), flat, for plots and the CSV."""
-    ep, c = info["episode"], info["conditions"]
+    ep, c = info["scene"], info["conditions"]
     o, plant = ep["object"], ep["plant_error"]
     radii = np.asarray(plant["routing_radii_scale"], float)
     return {

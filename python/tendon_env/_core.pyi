@@ -159,7 +159,7 @@ class Pinch:
         """Resets to the next episode of the seed stream (restarted at ``seed`` if given; the
         first reset needs one). ``options`` fix single episode values (``ConfigError`` if invalid).
         Returns the observation and the reset info (``q``, ``tip_position``, ``tip_force``,
-        ``target_force_n``, ``episode``)."""
+        ``target_force_n``, ``scene``, ``conditions``)."""
     def step(self, action: Any) -> tuple[_F32, float, bool, bool, dict[str, Any]]:
         """One policy step: (observation, reward, terminated, truncated, info).
 

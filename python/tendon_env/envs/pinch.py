@@ -161,7 +161,8 @@ def _doc() -> str:
       ×{_box([cfg["tendon_stiffness_scale_range"][0]], [cfg["tendon_stiffness_scale_range"][1]])}). ``reset(options={{...}})`` fixes any of ``object_size_m``,
       ``object_mass_kg``, ``object_friction``, ``object_offset_m`` (x, y), ``target_force_n``,
       ``tendon_stiffness_scale``. The reset info holds the rest state (``q``, ``tip_position``,
-      ``tip_force``), ``target_force_n`` and the drawn ``episode``.
+      ``tip_force``), ``target_force_n``, the drawn ``scene`` (object, thumb pad, tendon stiffness, plant
+      error) and ``conditions``.
     - Success (``info["is_success"]``): the support is withdrawn and over the last
       ``success_window_s`` the object was held (slip below ``slip_limit_m`` from where it was
       when the support withdrew) with the grip normal force within ±``force_tolerance`` of the
@@ -202,6 +203,10 @@ def _doc() -> str:
     ``render_width``/``render_height``.
 
     ## Version history
+    - v1, wrapper-safe info keys: the reset info's drawn scene is ``scene`` (was ``episode``, the
+      key that Gymnasium's ``RecordEpisodeStatistics`` and SB3's ``Monitor`` reserve for episode
+      returns and lengths); no reset or step info key collides with a Gymnasium or SB3 wrapper.
+      Observations, rewards and dynamics are unchanged (the id stays v1).
     - v1, benchmark conditions: the conditions and tiers above, each off by default; the default
       task's episodes, observations, rewards and dynamics are bit-identical (the step info gains
       ``impulse_ns`` and ``pull_force_n``, the reset info ``conditions``).

@@ -62,7 +62,7 @@ fn reset_info<'py>(py: Python<'py>, task: &Pinch) -> PyResult<Bound<'py, PyDict>
     d.set_item("tip_position", PyArray1::from_slice(py, &r.tip_position))?;
     d.set_item("tip_force", PyArray1::from_slice(py, &r.tip_force))?;
     d.set_item("target_force_n", task.episode().target_force_n)?;
-    d.set_item("episode", pythonize::pythonize(py, &task.episode().sim).map_err(|e| PyValueError::new_err(e.to_string()))?)?;
+    d.set_item("scene", pythonize::pythonize(py, &task.episode().sim).map_err(|e| PyValueError::new_err(e.to_string()))?)?;
     d.set_item("conditions", pythonize::pythonize(py, &task.episode().conditions).map_err(|e| PyValueError::new_err(e.to_string()))?)?;
     Ok(d)
 }
