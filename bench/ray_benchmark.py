@@ -25,8 +25,24 @@ from ray_cluster import local_cluster  # noqa: E402
 
 
 def run(out: Path, episodes: int, extra: list[str], env: dict[str, str] | None = None) -> float:
-    cmd = [sys.executable, str(ROOT / "training" / "benchmark.py"), "--policy", "scripted", "--policy", str(ROOT / "training" / "policies" / "ppo_pinch"),
-           "--episodes", str(episodes), "--tier", "nominal", "--tier", "default", "--no-random", "--out", str(out), *extra]
+    cmd = [
+        sys.executable,
+        str(ROOT / "training" / "benchmark.py"),
+        "--policy",
+        "scripted",
+        "--policy",
+        str(ROOT / "training" / "policies" / "ppo_pinch"),
+        "--episodes",
+        str(episodes),
+        "--tier",
+        "nominal",
+        "--tier",
+        "default",
+        "--no-random",
+        "--out",
+        str(out),
+        *extra,
+    ]
     r = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
     if r.returncode != 0:
         raise SystemExit(r.stderr[-3000:])
@@ -44,15 +60,20 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp, local_cluster(nodes=2, cpus_per_node=1) as cluster:
         reports = []
         for k in range(a.rounds):
-            for name, extra, env in [("local process", [], None), ("ray, 1 node", ["--ray", *shard], None),
-                                     ("ray, 2-node local cluster", ["--ray", cluster.address, *shard], cluster.env)]:
+            for name, extra, env in [
+                ("local process", [], None),
+                ("ray, 1 node", ["--ray", *shard], None),
+                ("ray, 2-node local cluster", ["--ray", cluster.address, *shard], cluster.env),
+            ]:
                 out = Path(tmp) / f"{k}-{len(reports)}"
                 rates[name].append(run(out, a.episodes, extra, env))
                 reports.append((out / "benchmark.md").read_text())
                 print(f"round {k + 1}: {name}: {rates[name][-1]:.2f} episodes/s", flush=True)
         assert all(r == reports[0] for r in reports), "the reports differ"
     total = 4 * a.episodes
-    print(f"\n{total} episodes per run (2 policies × the nominal and default tiers × {a.episodes}), medians of {a.rounds} interleaved rounds; reports identical")
+    print(
+        f"\n{total} episodes per run (2 policies × the nominal and default tiers × {a.episodes}), medians of {a.rounds} interleaved rounds; reports identical"
+    )
     base = statistics.median(rates["local process"])
     for name, r in rates.items():
         print(f"  {name:28s} {statistics.median(r):7.2f} episodes/s  ({statistics.median(r) / base:.2f}× local)")

@@ -42,7 +42,10 @@ def main(argv: list[str] | None = None) -> int:
     warm = None
     t0 = t_last = time.perf_counter()
     last_steps = 0
-    print(f"soak: {a.steps} env steps, {n} envs, {env.num_threads} threads, random actions, same-step autoreset", flush=True)
+    print(
+        f"soak: {a.steps} env steps, {n} envs, {env.num_threads} threads, random actions, same-step autoreset",
+        flush=True,
+    )
     print(f"{'env steps':>10} | {'episodes':>8} | {'steps/s':>8} | {'RSS [MB]':>9}", flush=True)
     while done_steps < a.steps:
         obs, rew, term, trunc, info = env.step(rng.uniform(-1, 1, (n, 6)).astype(np.float32))
@@ -61,8 +64,11 @@ def main(argv: list[str] | None = None) -> int:
     total = time.perf_counter() - t0
     end = rss_mb()
     growth = end - (warm if warm is not None else end)
-    print(f"done: {done_steps} env steps, {episodes} episodes in {total:.0f} s ({done_steps / total:.0f} steps/s); "
-          f"RSS after warm-up {warm:.1f} MB, at the end {end:.1f} MB, growth {growth:+.1f} MB (limit {a.max_growth_mb} MB)", flush=True)
+    print(
+        f"done: {done_steps} env steps, {episodes} episodes in {total:.0f} s ({done_steps / total:.0f} steps/s); "
+        f"RSS after warm-up {warm:.1f} MB, at the end {end:.1f} MB, growth {growth:+.1f} MB (limit {a.max_growth_mb} MB)",
+        flush=True,
+    )
     return 0 if growth <= a.max_growth_mb else 1
 
 

@@ -98,12 +98,27 @@ def main() -> None:
     p.add_argument("--mem-envs", type=int, default=1024)
     a = p.parse_args()
     cores = os.cpu_count() or 1
-    cols = ["native 1 thread", f"native {cores} threads", "gym Sync", "gym Async", "SB3 Dummy", "SB3 Subproc", "Python loop"]
+    cols = [
+        "native 1 thread",
+        f"native {cores} threads",
+        "gym Sync",
+        "gym Async",
+        "SB3 Dummy",
+        "SB3 Subproc",
+        "Python loop",
+    ]
     print(f"Pinch-v1 env steps/s (median of 3 windows of {a.seconds / 3:.1f} s), random actions, {cores} cores")
     print(f"{'N':>5} | " + " | ".join(f"{c:>16}" for c in cols))
     for n in a.sizes:
-        row = [native(n, 1, a.seconds), native(n, 0, a.seconds), gym_vector(n, "sync", a.seconds), gym_vector(n, "async", a.seconds) if n <= 64 else float("nan"),
-               sb3_vector(n, "dummy", a.seconds), sb3_vector(n, "subproc", a.seconds) if n <= 64 else float("nan"), python_loop(n, a.seconds)]
+        row = [
+            native(n, 1, a.seconds),
+            native(n, 0, a.seconds),
+            gym_vector(n, "sync", a.seconds),
+            gym_vector(n, "async", a.seconds) if n <= 64 else float("nan"),
+            sb3_vector(n, "dummy", a.seconds),
+            sb3_vector(n, "subproc", a.seconds) if n <= 64 else float("nan"),
+            python_loop(n, a.seconds),
+        ]
         print(f"{n:>5} | " + " | ".join(f"{v:>16.0f}" for v in row), flush=True)
     two = sb3_vector(2, "subproc", a.seconds)
     print(f"SB3 SubprocVecEnv with 2 workers (2 envs): {two:.0f} env steps/s")

@@ -53,7 +53,11 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     add("--num-minibatches", type=int, default=4)
     add("--update-epochs", type=int, default=10)
     add("--learning-rate", type=float, default=3e-4)
-    add("--anneal-lr", action="store_true", help="decay the learning rate linearly to 0 (CleanRL's default; off as in SB3)")
+    add(
+        "--anneal-lr",
+        action="store_true",
+        help="decay the learning rate linearly to 0 (CleanRL's default; off as in SB3)",
+    )
     add("--gamma", type=float, default=0.99)
     add("--gae-lambda", type=float, default=0.95)
     add("--clip-coef", type=float, default=0.2)
@@ -71,7 +75,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     return p.parse_args(argv)
 
 
-def make_envs(env_id: str, num_envs: int, env_kwargs: dict[str, Any], gamma: float, base: Callable[[Any], Any] | None = None) -> Any:
+def make_envs(
+    env_id: str, num_envs: int, env_kwargs: dict[str, Any], gamma: float, base: Callable[[Any], Any] | None = None
+) -> Any:
     """CleanRL's wrapper stack on the native vector env (``base`` may wrap the raw env first)."""
     envs = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **env_kwargs)
     if base is not None:
@@ -97,7 +103,13 @@ class Agent(nn.Module):
         super().__init__()
 
         def mlp(out: int, std: float) -> nn.Sequential:
-            return nn.Sequential(layer_init(nn.Linear(obs_dim, hidden)), nn.Tanh(), layer_init(nn.Linear(hidden, hidden)), nn.Tanh(), layer_init(nn.Linear(hidden, out), std))
+            return nn.Sequential(
+                layer_init(nn.Linear(obs_dim, hidden)),
+                nn.Tanh(),
+                layer_init(nn.Linear(hidden, hidden)),
+                nn.Tanh(),
+                layer_init(nn.Linear(hidden, out), std),
+            )
 
         self.critic = mlp(1, 1.0)
         self.actor_mean = mlp(act_dim, 0.01)
@@ -124,7 +136,9 @@ def evaluate(agent: Agent, args: argparse.Namespace, obs_rms: Any) -> tuple[floa
     """Mean return and success rate of the mean action on the fixed evaluation episodes, with the
     training's observation statistics frozen (``training/train.py``'s protocol)."""
     n = min(16, args.eval_episodes)
-    envs = vw.NormalizeObservation(gym.make_vec(args.env_id, num_envs=n, vectorization_mode="vector_entry_point", **args.env_kwargs))
+    envs = vw.NormalizeObservation(
+        gym.make_vec(args.env_id, num_envs=n, vectorization_mode="vector_entry_point", **args.env_kwargs)
+    )
     envs.obs_rms, envs.update_running_mean = obs_rms, False
     targets = np.array([(args.eval_episodes + i) // n for i in range(n)])  # episodes per env
     returns: list[list[float]] = [[] for _ in range(n)]
@@ -147,7 +161,9 @@ def evaluate(agent: Agent, args: argparse.Namespace, obs_rms: Any) -> tuple[floa
     return float(np.mean(np.concatenate(returns))), float(np.mean(np.concatenate(successes)))
 
 
-def ppo_update(agent: Agent, optimizer: torch.optim.Optimizer, batch: dict[str, torch.Tensor], args: argparse.Namespace) -> None:
+def ppo_update(
+    agent: Agent, optimizer: torch.optim.Optimizer, batch: dict[str, torch.Tensor], args: argparse.Namespace
+) -> None:
     """``update_epochs`` passes of clipped-surrogate minibatch updates over one rollout's real
     steps (``batch`` holds only those)."""
     size = batch["obs"].shape[0]
@@ -185,7 +201,9 @@ def advantages(buf: dict[str, torch.Tensor], next_value: torch.Tensor, gamma: fl
     return adv
 
 
-def collect(agent: Agent, envs: Any, buf: dict[str, torch.Tensor], obs: torch.Tensor, episodes: list[tuple[int, float, int]]) -> torch.Tensor:
+def collect(
+    agent: Agent, envs: Any, buf: dict[str, torch.Tensor], obs: torch.Tensor, episodes: list[tuple[int, float, int]]
+) -> torch.Tensor:
     """Fills ``buf`` with one rollout from ``obs``; appends the episodes RecordEpisodeStatistics
     recorded; returns the next observation."""
     for t in range(buf["rewards"].shape[0]):
@@ -197,9 +215,15 @@ def collect(agent: Agent, envs: Any, buf: dict[str, torch.Tensor], obs: torch.Te
         o, reward, term, trunc, info = envs.step(action.numpy())
         obs = torch.as_tensor(o, dtype=torch.float32)
         buf["rewards"][t] = torch.as_tensor(reward, dtype=torch.float32)
-        buf["terminated"][t], buf["done"][t] = torch.as_tensor(term, dtype=torch.float32), torch.as_tensor(term | trunc, dtype=torch.float32)
+        buf["terminated"][t], buf["done"][t] = (
+            torch.as_tensor(term, dtype=torch.float32),
+            torch.as_tensor(term | trunc, dtype=torch.float32),
+        )
         if "episode" in info:
-            episodes += [(int(i), float(info["episode"]["r"][i]), int(info["episode"]["l"][i])) for i in np.flatnonzero(info["_episode"])]
+            episodes += [
+                (int(i), float(info["episode"]["r"][i]), int(info["episode"]["l"][i]))
+                for i in np.flatnonzero(info["_episode"])
+            ]
     return obs
 
 
@@ -213,7 +237,16 @@ def train(args: argparse.Namespace, base: Callable[[Any], Any] | None = None) ->
     agent = Agent(obs_dim, act_dim, args.hidden, args.log_std_init)
     optimizer = torch.optim.Adam(agent.parameters(), lr=args.learning_rate, eps=1e-5)
     T, N = args.num_steps, args.num_envs
-    shapes = {"obs": (obs_dim,), "actions": (act_dim,), "logprobs": (), "rewards": (), "values": (), "terminated": (), "done": (), "reset_step": ()}
+    shapes = {
+        "obs": (obs_dim,),
+        "actions": (act_dim,),
+        "logprobs": (),
+        "rewards": (),
+        "values": (),
+        "terminated": (),
+        "done": (),
+        "reset_step": (),
+    }
     buf = {k: torch.zeros((T, N, *shape)) for k, shape in shapes.items()}
     obs = torch.as_tensor(envs.reset(seed=args.seed)[0], dtype=torch.float32)
     episodes: list[tuple[int, float, int]] = []
@@ -226,8 +259,15 @@ def train(args: argparse.Namespace, base: Callable[[Any], Any] | None = None) ->
             with torch.no_grad():
                 adv = advantages(buf, agent.get_value(obs).flatten(), args.gamma, args.gae_lambda)
             real = buf["reset_step"].reshape(-1) == 0
-            batch = {k: buf[k].reshape(T * N, *buf[k].shape[2:])[real] for k in ("obs", "actions", "logprobs", "values")}
-            ppo_update(agent, optimizer, {**batch, "advantages": adv.reshape(-1)[real], "returns": (adv + buf["values"]).reshape(-1)[real]}, args)
+            batch = {
+                k: buf[k].reshape(T * N, *buf[k].shape[2:])[real] for k in ("obs", "actions", "logprobs", "values")
+            }
+            ppo_update(
+                agent,
+                optimizer,
+                {**batch, "advantages": adv.reshape(-1)[real], "returns": (adv + buf["values"]).reshape(-1)[real]},
+                args,
+            )
             bar.update(T * N)
             if bar.n >= next_eval or update == updates - 1:
                 next_eval += args.eval_every
@@ -259,7 +299,12 @@ def plot(out: Path) -> None:
     fig, ax = plt.subplots(figsize=(5, 3.2))
     ax.plot([int(r["timesteps"]) for r in rows], [float(r["success_rate"]) for r in rows], marker="o")
     ax.axhline(0.9, color="grey", ls="--", lw=1)
-    ax.set(xlabel="env steps", ylabel="success rate (fixed evaluation seeds)", ylim=(-0.02, 1.02), title="CleanRL-style PPO on Pinch-v1")
+    ax.set(
+        xlabel="env steps",
+        ylabel="success rate (fixed evaluation seeds)",
+        ylim=(-0.02, 1.02),
+        title="CleanRL-style PPO on Pinch-v1",
+    )
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(out / "learning_curve.png", dpi=110)

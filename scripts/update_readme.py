@@ -16,7 +16,12 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 
 def main() -> None:
     text = README.read_text()
-    new, n = re.subn(r"(<!-- tiers:begin -->\n)(?:.*?\n)?(<!-- tiers:end -->)", lambda m: m.group(1) + tier_table() + "\n" + m.group(2), text, flags=re.S)
+    new, n = re.subn(
+        r"(<!-- tiers:begin -->\n)(?:.*?\n)?(<!-- tiers:end -->)",
+        lambda m: m.group(1) + tier_table() + "\n" + m.group(2),
+        text,
+        flags=re.S,
+    )
     if n != 1:
         raise SystemExit("README.md: expected one <!-- tiers:begin --> ... <!-- tiers:end --> section")
     README.write_text(new)

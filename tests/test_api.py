@@ -17,7 +17,10 @@ ENV_CASES = [
     ("tendon_env/FingerJoint-v0", {}),
     ("tendon_env/FingerJoint-v0", {"plant": "paper_free", "controller": "torque"}),
     ("tendon_env/FingerCartesian-v0", {}),
-    ("tendon_env/FingerCartesian-v0", {"plant": "paper_clamped", "controller": "position_contact", "action_scale": "si"}),
+    (
+        "tendon_env/FingerCartesian-v0",
+        {"plant": "paper_clamped", "controller": "position_contact", "action_scale": "si"},
+    ),
 ]
 IDS = [f"{i}-{k}" for i, k in ENV_CASES]
 
@@ -141,7 +144,12 @@ def test_bad_actions_raise_and_the_env_keeps_working(action, exc, match) -> None
 def test_lists_integers_and_float64_actions_are_accepted() -> None:
     env = gym.make("tendon_env/Pinch-v1").unwrapped
     env.reset(seed=0)
-    for a in ([0, 0, 0, 0, 0, 0], np.zeros(6, dtype=np.int64), np.zeros(6, dtype=np.float64), np.zeros(6, dtype=np.float16)):
+    for a in (
+        [0, 0, 0, 0, 0, 0],
+        np.zeros(6, dtype=np.int64),
+        np.zeros(6, dtype=np.float64),
+        np.zeros(6, dtype=np.float16),
+    ):
         env.step(a)
 
 
@@ -185,7 +193,9 @@ def test_research_kwargs_are_checked() -> None:
 
 def test_reset_options_fix_the_episode_and_bad_ones_raise() -> None:
     env = gym.make("tendon_env/Pinch-v1")
-    _, info = env.reset(seed=0, options={"object_size_m": 0.011, "target_force_n": 3.5, "object_offset_m": (0.001, -0.002)})
+    _, info = env.reset(
+        seed=0, options={"object_size_m": 0.011, "target_force_n": 3.5, "object_offset_m": (0.001, -0.002)}
+    )
     assert info["scene"]["object"]["size_m"] == 0.011
     assert list(info["scene"]["object"]["offset_m"]) == [0.001, -0.002]
     assert info["target_force_n"] == 3.5
@@ -211,7 +221,12 @@ def test_record_video_writes_a_file(tmp_path) -> None:
     from gymnasium.wrappers import RecordVideo
 
     folder = tmp_path / "videos"
-    env = RecordVideo(gym.make("tendon_env/Pinch-v1", render_mode="rgb_array", render_width=64, render_height=64), str(folder), episode_trigger=lambda e: e == 0, disable_logger=True)
+    env = RecordVideo(
+        gym.make("tendon_env/Pinch-v1", render_mode="rgb_array", render_width=64, render_height=64),
+        str(folder),
+        episode_trigger=lambda e: e == 0,
+        disable_logger=True,
+    )
     env.reset(seed=0)
     for _ in range(30):
         env.step(env.action_space.sample())
@@ -221,7 +236,14 @@ def test_record_video_writes_a_file(tmp_path) -> None:
 
 
 def test_diverging_simulation_raises_simulation_error() -> None:
-    env = gym.make("tendon_env/FingerJoint-v0", controller="torque", sim_params={"core": {"actuation": {"spring": {"stiffness_n_per_m": 2e9}}}, "scene": {"link_masses_kg": [0.0005, 0.001, 0.001, 0.001]}})
+    env = gym.make(
+        "tendon_env/FingerJoint-v0",
+        controller="torque",
+        sim_params={
+            "core": {"actuation": {"spring": {"stiffness_n_per_m": 2e9}}},
+            "scene": {"link_masses_kg": [0.0005, 0.001, 0.001, 0.001]},
+        },
+    )
     env.reset(seed=0)
     with pytest.raises(tendon_env.SimulationError) as err:
         for _ in range(50):

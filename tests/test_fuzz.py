@@ -23,13 +23,20 @@ DEFAULTS = _core.Pinch().config()
 FIELDS = _core.Pinch().observation_fields()
 LOW = np.concatenate([np.full(f["stop"] - f["start"], f["low"]) for f in FIELDS]).astype(np.float32)
 HIGH = np.concatenate([np.full(f["stop"] - f["start"], f["high"]) for f in FIELDS]).astype(np.float32)
-FUZZ = settings(deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much], derandomize=True)
+FUZZ = settings(
+    deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much], derandomize=True
+)
 
 # Values of every kind: extremes, non-finite, wrong types.
 weird_float = st.sampled_from([math.nan, math.inf, -math.inf, 0.0, -0.0, 1e-300, -1e300, 1e300, 5e-324])
-number = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10**20, 10**20), weird_float)
+number = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-(10**20), 10**20), weird_float)
 scalar = st.one_of(number, st.booleans(), st.none(), st.text(max_size=5))
-value = st.one_of(scalar, st.lists(number, max_size=4), st.tuples(number, number), st.dictionaries(st.text(max_size=4), scalar, max_size=2))
+value = st.one_of(
+    scalar,
+    st.lists(number, max_size=4),
+    st.tuples(number, number),
+    st.dictionaries(st.text(max_size=4), scalar, max_size=2),
+)
 
 
 def check_obs(obs: np.ndarray) -> None:
@@ -60,8 +67,9 @@ def near_default(key: str) -> st.SearchStrategy:
     return value
 
 
-kwargs = st.dictionaries(st.one_of(st.sampled_from(sorted(DEFAULTS)), st.text(min_size=1, max_size=6)), value, max_size=3) | st.sampled_from(sorted(DEFAULTS)).flatmap(
-    lambda k: near_default(k).map(lambda v: {k: v}))
+kwargs = st.dictionaries(
+    st.one_of(st.sampled_from(sorted(DEFAULTS)), st.text(min_size=1, max_size=6)), value, max_size=3
+) | st.sampled_from(sorted(DEFAULTS)).flatmap(lambda k: near_default(k).map(lambda v: {k: v}))
 
 
 @given(kwargs)
@@ -76,20 +84,47 @@ def test_task_kwargs(config: dict) -> None:
 
 
 SIM_KEYS = {
-    "timing": ["ticks_per_step", "physics_substeps", "solver_iterations", "solver_pgs_iterations", "static_contact_hz", "contact_hz", "contact_damping_ratio", "control_dt_s", "bogus"],
-    "scene": ["link_radius_m", "tip_pad_radius_m", "finger_friction", "thumb_pad_friction", "support_half_thickness_m", "gravity_m_per_s2", "start_posture_rad", "bogus"],
+    "timing": [
+        "ticks_per_step",
+        "physics_substeps",
+        "solver_iterations",
+        "solver_pgs_iterations",
+        "static_contact_hz",
+        "contact_hz",
+        "contact_damping_ratio",
+        "control_dt_s",
+        "bogus",
+    ],
+    "scene": [
+        "link_radius_m",
+        "tip_pad_radius_m",
+        "finger_friction",
+        "thumb_pad_friction",
+        "support_half_thickness_m",
+        "gravity_m_per_s2",
+        "start_posture_rad",
+        "bogus",
+    ],
     "failure": ["hard_tendon_force_n", "joint_limit_excess_rad", "max_joint_speed_rad_s"],
     "core": ["tension", "bogus"],
 }
-sim_value = st.one_of(st.integers(-3, 50), st.floats(-1.0, 2000.0), weird_float, st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=4), scalar)
-sim_params = st.sampled_from(sorted(SIM_KEYS)).flatmap(lambda g: st.sampled_from(SIM_KEYS[g]).flatmap(lambda k: sim_value.map(lambda v: {g: {k: v}})))
+sim_value = st.one_of(
+    st.integers(-3, 50),
+    st.floats(-1.0, 2000.0),
+    weird_float,
+    st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=4),
+    scalar,
+)
+sim_params = st.sampled_from(sorted(SIM_KEYS)).flatmap(
+    lambda g: st.sampled_from(SIM_KEYS[g]).flatmap(lambda k: sim_value.map(lambda v: {g: {k: v}}))
+)
 
 
 @given(sim_params)
 @settings(FUZZ, max_examples=1000)
 def test_sim_params(params: dict) -> None:
-    (group, inner), = params.items()
-    (key, _), = inner.items()
+    ((group, inner),) = params.items()
+    ((key, _),) = inner.items()
     try:
         env = _core.Pinch(None, params)
     except ConfigError as e:
@@ -98,8 +133,20 @@ def test_sim_params(params: dict) -> None:
     run_briefly(env, steps=2)
 
 
-OPTION_KEYS = ["object_size_m", "object_mass_kg", "object_friction", "object_offset_m", "target_force_n", "tendon_stiffness_scale", "object_colour"]
-options = st.dictionaries(st.sampled_from(OPTION_KEYS), st.one_of(value, st.floats(0.0, 0.02), st.tuples(st.floats(-0.012, 0.012), st.floats(-0.012, 0.012))), max_size=3)
+OPTION_KEYS = [
+    "object_size_m",
+    "object_mass_kg",
+    "object_friction",
+    "object_offset_m",
+    "target_force_n",
+    "tendon_stiffness_scale",
+    "object_colour",
+]
+options = st.dictionaries(
+    st.sampled_from(OPTION_KEYS),
+    st.one_of(value, st.floats(0.0, 0.02), st.tuples(st.floats(-0.012, 0.012), st.floats(-0.012, 0.012))),
+    max_size=3,
+)
 ENV = _core.Pinch()
 
 
@@ -134,10 +181,14 @@ def test_action_sequences(actions: list, seed: int) -> None:
             continue
         obs, reward, terminated, truncated, info = ENV.step(arr)
         check_obs(obs)
-        assert math.isfinite(reward) and math.isclose(reward, sum(v for k, v in info.items() if k.startswith("reward_")), abs_tol=1e-9)
+        assert math.isfinite(reward) and math.isclose(
+            reward, sum(v for k, v in info.items() if k.startswith("reward_")), abs_tol=1e-9
+        )
 
 
-arr = st.lists(st.one_of(st.floats(-2.0, 2.0), weird_float), min_size=2, max_size=5).map(lambda v: np.array(v, dtype=np.float64))
+arr = st.lists(st.one_of(st.floats(-2.0, 2.0), weird_float), min_size=2, max_size=5).map(
+    lambda v: np.array(v, dtype=np.float64)
+)
 CONTROL = [
     ("forward_kinematics", lambda a, b: control.forward_kinematics(a)),
     ("jacobian", lambda a, b: control.jacobian(a)),

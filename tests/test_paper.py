@@ -25,7 +25,12 @@ NAMES = (
 @pytest.fixture(scope="module")
 def cli_out(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
     out = tmp_path_factory.mktemp("paper_cli")
-    proc = subprocess.run([sys.executable, "-m", "tendon_env.paper", str(out), "--seconds", "0.3"], capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(
+        [sys.executable, "-m", "tendon_env.paper", str(out), "--seconds", "0.3"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 0, proc.stderr
     return out, proc.stdout
 

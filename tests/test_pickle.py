@@ -41,12 +41,15 @@ COPIES = {"pickle": lambda e: pickle.loads(pickle.dumps(e)), "deepcopy": copy.de
 
 
 @pytest.mark.parametrize("how", list(COPIES))
-@pytest.mark.parametrize(("env_id", "kwargs"), [
-    ("tendon_env/Pinch-v1", {}),
-    ("tendon_env/FingerJoint-v0", {"plant": "rapier"}),
-    ("tendon_env/FingerCartesian-v0", {"plant": "paper_free"}),
-    ("tendon_env/FingerJoint-v0", {"plant": "paper_clamped", "controller": "position_contact"}),
-])
+@pytest.mark.parametrize(
+    ("env_id", "kwargs"),
+    [
+        ("tendon_env/Pinch-v1", {}),
+        ("tendon_env/FingerJoint-v0", {"plant": "rapier"}),
+        ("tendon_env/FingerCartesian-v0", {"plant": "paper_free"}),
+        ("tendon_env/FingerJoint-v0", {"plant": "paper_clamped", "controller": "position_contact"}),
+    ],
+)
 def test_a_copy_continues_bit_identically_for_100_steps(env_id: str, kwargs: dict, how: str) -> None:
     env = gym.make(env_id, **kwargs).unwrapped
     env.reset(seed=5)
@@ -98,7 +101,14 @@ def test_a_snapshot_of_another_format_version_is_refused_clearly() -> None:
 
 
 def test_a_diverged_simulation_refuses_to_be_saved() -> None:
-    env = gym.make("tendon_env/FingerJoint-v0", controller="torque", sim_params={"core": {"actuation": {"spring": {"stiffness_n_per_m": 2e9}}}, "scene": {"link_masses_kg": [0.0005, 0.001, 0.001, 0.001]}}).unwrapped
+    env = gym.make(
+        "tendon_env/FingerJoint-v0",
+        controller="torque",
+        sim_params={
+            "core": {"actuation": {"spring": {"stiffness_n_per_m": 2e9}}},
+            "scene": {"link_masses_kg": [0.0005, 0.001, 0.001, 0.001]},
+        },
+    ).unwrapped
     env.reset(seed=0)
     with pytest.raises(tendon_env.SimulationError):
         for _ in range(50):

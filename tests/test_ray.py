@@ -58,7 +58,22 @@ def shard_workers(cluster: LocalCluster) -> list[psutil.Process]:
 
 def bench_cmd(out: Path, *extra: str, policies: tuple[str, ...] = ("scripted",)) -> list[str]:
     pol = [x for p in policies for x in ("--policy", p)]
-    return [sys.executable, str(TRAINING / "benchmark.py"), *pol, "--episodes", "16", "--n-envs", "4", "--tier", "default", "--tier", "hard", "--out", str(out), *extra]
+    return [
+        sys.executable,
+        str(TRAINING / "benchmark.py"),
+        *pol,
+        "--episodes",
+        "16",
+        "--n-envs",
+        "4",
+        "--tier",
+        "default",
+        "--tier",
+        "hard",
+        "--out",
+        str(out),
+        *extra,
+    ]
 
 
 def run(cmd: list[str], env: dict[str, str] | None = None, timeout: float = 300) -> subprocess.CompletedProcess:
@@ -88,14 +103,23 @@ def test_distributed_benchmark_on_one_node_equals_the_local_run(local_report, tm
 
 
 def test_distributed_benchmark_on_two_nodes_equals_the_local_run(cluster, local_report, tmp_path) -> None:
-    r = run(bench_cmd(tmp_path, "--ray", cluster.address, "--shard-size", "4", policies=("scripted", POLICY)), env=cluster.env)
+    r = run(
+        bench_cmd(tmp_path, "--ray", cluster.address, "--shard-size", "4", policies=("scripted", POLICY)),
+        env=cluster.env,
+    )
     same_outputs(local_report, tmp_path)
     assert "96 episodes in" in r.stderr  # 16 × 2 tiers × 3 policies (random, scripted, PPO), counted
 
 
 def test_distributed_benchmark_survives_a_killed_worker(cluster, local_report, tmp_path) -> None:
-    proc = subprocess.Popen(bench_cmd(tmp_path, "--ray", cluster.address, "--shard-size", "4", policies=("scripted", POLICY)), cwd=ROOT,
-                            env=cluster.env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        bench_cmd(tmp_path, "--ray", cluster.address, "--shard-size", "4", policies=("scripted", POLICY)),
+        cwd=ROOT,
+        env=cluster.env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     killed = None
     deadline = time.time() + 120
     while killed is None and proc.poll() is None and time.time() < deadline:
@@ -117,7 +141,9 @@ def test_unreachable_address_fails_fast_with_a_clear_error(tmp_path) -> None:
         assert time.time() - t0 < 30
         assert r.returncode != 0
         assert f"--address {address}: no Ray head node answers there" in r.stderr
-    r = subprocess.run(bench_cmd(tmp_path, "--ray", "not-an-address"), cwd=ROOT, capture_output=True, text=True, timeout=60)
+    r = subprocess.run(
+        bench_cmd(tmp_path, "--ray", "not-an-address"), cwd=ROOT, capture_output=True, text=True, timeout=60
+    )
     assert r.returncode != 0 and "expected 'auto' or HOST:PORT" in r.stderr
 
 
@@ -131,7 +157,10 @@ def rllib_run(cluster, tmp_path_factory) -> Path:
     assert (out / "checkpoints" / "iter_000001").is_dir()
     rows = (out / "eval.csv").read_text().splitlines()
     assert rows[0] == "timesteps,wall_s,mean_return,success_rate" and len(rows) == 2
-    r = run([sys.executable, str(TRAINING / "train_rllib.py"), *cfg, "--resume", "--total-timesteps", "512"], env=cluster.env)
+    r = run(
+        [sys.executable, str(TRAINING / "train_rllib.py"), *cfg, "--resume", "--total-timesteps", "512"],
+        env=cluster.env,
+    )
     assert "resuming from" in r.stdout and "iteration 1" in r.stdout
     return out
 
@@ -143,8 +172,25 @@ def test_rllib_ppo_trains_checkpoints_resumes_and_exports_a_policy_benchmark_loa
     steps = [int(line.split(",")[0]) for line in (out / "eval.csv").read_text().splitlines()[1:]]
     assert len(steps) == 2 and steps[1] > steps[0] >= 256
     bench = tmp_path / "bench"
-    run([sys.executable, str(TRAINING / "benchmark.py"), "--policy", "scripted", "--policy", str(out / "best"), "--episodes", "2", "--n-envs", "2",
-         "--tier", "default", "--no-media", "--out", str(bench)])
+    run(
+        [
+            sys.executable,
+            str(TRAINING / "benchmark.py"),
+            "--policy",
+            "scripted",
+            "--policy",
+            str(out / "best"),
+            "--episodes",
+            "2",
+            "--n-envs",
+            "2",
+            "--tier",
+            "default",
+            "--no-media",
+            "--out",
+            str(bench),
+        ]
+    )
     assert "| rllib:rllib |" in (bench / "benchmark.md").read_text()
 
 
@@ -166,7 +212,9 @@ def test_rllib_export_acts_as_the_trained_module(rllib_run) -> None:
     assert pol._filter.demean and pol._filter.destd and pol._filter.clip == 10.0  # RLlib's MeanStdFilter defaults
     norm = np.clip((obs - stats.mean) / (stats.std + 1e-6), -10.0, 10.0)  # 1e-6: RLlib's SMALL_NUMBER
     with torch.no_grad():
-        logits = pol.module.forward_inference({"obs": torch.from_numpy(norm.astype(np.float32))})["action_dist_inputs"].numpy()
+        logits = pol.module.forward_inference({"obs": torch.from_numpy(norm.astype(np.float32))})[
+            "action_dist_inputs"
+        ].numpy()
     np.testing.assert_allclose(action, np.clip(logits[:, :6], -1, 1), rtol=1e-5, atol=1e-6)
 
 
@@ -174,7 +222,15 @@ def test_tune_sweep_writes_the_table_and_a_loadable_best_config(tmp_path) -> Non
     out = tmp_path / "sweep"
     run([sys.executable, str(TRAINING / "sweep.py"), "training/configs/tiny_sweep.yaml", "--out", str(out)])
     rows = (out / "trials.csv").read_text().splitlines()
-    assert rows[0].split(",") == ["trial", "hyperparams.learning_rate", "timesteps", "success_rate", "best_success_rate", "best_score", "status"]
+    assert rows[0].split(",") == [
+        "trial",
+        "hyperparams.learning_rate",
+        "timesteps",
+        "success_rate",
+        "best_success_rate",
+        "best_score",
+        "status",
+    ]
     assert sorted(float(r.split(",")[1]) for r in rows[1:]) == [0.0003, 0.001]
     assert all(int(r.split(",")[2]) == 1024 for r in rows[1:])
     assert (out / "trials.md").read_text().count("\n") == 4
@@ -187,5 +243,7 @@ def test_tune_sweep_writes_the_table_and_a_loadable_best_config(tmp_path) -> Non
         sys.path.remove(str(TRAINING))
     assert best["hyperparams"]["learning_rate"] in (0.0003, 0.001)
     tiny = yaml.safe_load((TRAINING / "configs" / "tiny.yaml").read_text())
-    assert {k: v for k, v in best.items() if k not in ("hyperparams", "num_threads", "torch_threads")} == {k: v for k, v in tiny.items() if k not in ("hyperparams", "num_threads", "torch_threads")}
+    assert {k: v for k, v in best.items() if k not in ("hyperparams", "num_threads", "torch_threads")} == {
+        k: v for k, v in tiny.items() if k not in ("hyperparams", "num_threads", "torch_threads")
+    }
     shutil.rmtree(out / "tune")

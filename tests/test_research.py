@@ -50,5 +50,11 @@ def test_reset_info_and_tick_arrays():
     a = np.concatenate([info["tip_position"], [0.0, 0.0, -1.0]]).astype(np.float32)
     _, _, _, _, step_info = env.step(a)
     m = control.routing_matrix().shape[0]
-    for key, cols in [("tick_q", 4), ("tick_tau", 4), ("tick_tendon_forces", m), ("tick_tip_position", 3), ("tick_tip_force", 3)]:
+    for key, cols in [
+        ("tick_q", 4),
+        ("tick_tau", 4),
+        ("tick_tendon_forces", m),
+        ("tick_tip_position", 3),
+        ("tick_tip_force", 3),
+    ]:
         assert step_info[key].shape == (20, cols)

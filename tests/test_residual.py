@@ -61,8 +61,11 @@ def test_the_layout_and_space_append_the_base_action_and_phase() -> None:
 
 
 @settings(max_examples=50, deadline=None)
-@given(base=st.lists(st.floats(-1, 1), min_size=6, max_size=6), residual=st.lists(st.floats(-3, 3), min_size=6, max_size=6),
-       scale=st.floats(0.01, 2.0))
+@given(
+    base=st.lists(st.floats(-1, 1), min_size=6, max_size=6),
+    residual=st.lists(st.floats(-3, 3), min_size=6, max_size=6),
+    scale=st.floats(0.01, 2.0),
+)
 def test_the_residual_moves_each_component_by_at_most_its_scale(base, residual, scale) -> None:
     r = Residual(scale=scale)
     state = {"base_action": np.array([base], np.float32)}
@@ -89,7 +92,11 @@ def test_a_hold_only_residual_leaves_the_approach_to_the_scripted_grasp() -> Non
 def test_smoothing_is_a_first_order_low_pass_reset_at_each_episode_start(beta, r, steps) -> None:
     """A constant residual r from an episode's start reaches (1 − βᵏ)·r after k steps."""
     res = Residual(scale=0.5, smoothing=beta)
-    state = {"base_action": np.zeros((1, 6), np.float32), "phase": np.ones(1, np.int64), "residual": np.full((1, 6), 0.7, np.float32)}
+    state = {
+        "base_action": np.zeros((1, 6), np.float32),
+        "phase": np.ones(1, np.int64),
+        "residual": np.full((1, 6), 0.7, np.float32),
+    }
     state["residual"][np.array([True])] = 0.0  # what observe() does at a start
     for _ in range(steps):
         action = res.act(np.full((1, 6), r, np.float32), state)
@@ -120,7 +127,7 @@ def test_the_observation_filter_is_a_first_order_low_pass_reset_at_each_episode_
     np.testing.assert_array_equal(aug[:, :width], o0)
     for _ in range(steps):
         aug, state = res.observe(o, state, np.zeros(1, bool))
-        assert np.array_equal(aug[:, width:width + 6], state["base_action"])
+        assert np.array_equal(aug[:, width : width + 6], state["base_action"])
     np.testing.assert_allclose(aug[0, :width], level * (1 - (1 - alpha) ** steps), rtol=1e-4, atol=1e-5)
     aug, state = res.observe(o0, state, np.ones(1, bool))  # a new episode starts at its own observation
     np.testing.assert_array_equal(aug[:, :width], o0)
@@ -129,7 +136,10 @@ def test_the_observation_filter_is_a_first_order_low_pass_reset_at_each_episode_
 def test_a_zero_residual_with_filtered_observations_is_still_the_scripted_grasp() -> None:
     """The base reads the raw observation whatever the agent sees."""
     n = 2
-    base, res = TendonVecEnv(n, num_threads=1, tier="sensing"), ResidualVecEnv(TendonVecEnv(n, num_threads=1, tier="sensing"), obs_filter=0.3)
+    base, res = (
+        TendonVecEnv(n, num_threads=1, tier="sensing"),
+        ResidualVecEnv(TendonVecEnv(n, num_threads=1, tier="sensing"), obs_filter=0.3),
+    )
     base.seed(5)
     res.seed(5)
     scripted = ScriptedPinch(base)
@@ -171,15 +181,37 @@ def test_stepping_before_reset_is_an_error() -> None:
 
 def test_train_a_residual_policy_and_benchmark_it(tmp_path) -> None:
     out = tmp_path / "res"
-    cmd = [sys.executable, str(ROOT / "training" / "train.py"), str(ROOT / "training" / "configs" / "tiny_residual.yaml"), "--out", str(out)]
+    cmd = [
+        sys.executable,
+        str(ROOT / "training" / "train.py"),
+        str(ROOT / "training" / "configs" / "tiny_residual.yaml"),
+        "--out",
+        str(out),
+    ]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0 and "trained 1024 steps" in done.stdout, done.stdout + done.stderr[-3000:]
     bench = tmp_path / "bench"
-    cmd = [sys.executable, str(ROOT / "training" / "benchmark.py"), "--policy", str(out / "best"), "--episodes", "2", "--n-envs", "2", "--tier", "hard",
-           "--no-media", "--no-random", "--out", str(bench)]
+    cmd = [
+        sys.executable,
+        str(ROOT / "training" / "benchmark.py"),
+        "--policy",
+        str(out / "best"),
+        "--episodes",
+        "2",
+        "--n-envs",
+        "2",
+        "--tier",
+        "hard",
+        "--no-media",
+        "--no-random",
+        "--out",
+        str(bench),
+    ]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-3000:]
-    assert [line.startswith("| ppo+scripted:res |") for line in (bench / "benchmark.md").read_text().splitlines()].count(True) == 1
+    assert [
+        line.startswith("| ppo+scripted:res |") for line in (bench / "benchmark.md").read_text().splitlines()
+    ].count(True) == 1
     sys.path.insert(0, str(ROOT / "training"))
     try:
         from benchmark import Policy
@@ -191,8 +223,17 @@ def test_train_a_residual_policy_and_benchmark_it(tmp_path) -> None:
 
 def test_train_rejects_a_malformed_residual(tmp_path) -> None:
     bad = tmp_path / "bad.yaml"
-    bad.write_text((ROOT / "training" / "configs" / "tiny_residual.yaml").read_text().replace("residual: {scale: 0.2,", "residual: {scal: 0.2,"))
-    done = subprocess.run([sys.executable, str(ROOT / "training" / "train.py"), str(bad), "--out", str(tmp_path / "o")], capture_output=True, text=True, timeout=600)
+    bad.write_text(
+        (ROOT / "training" / "configs" / "tiny_residual.yaml")
+        .read_text()
+        .replace("residual: {scale: 0.2,", "residual: {scal: 0.2,")
+    )
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "training" / "train.py"), str(bad), "--out", str(tmp_path / "o")],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert done.returncode != 0 and "residual" in done.stderr
 
 
@@ -208,7 +249,14 @@ def test_deployment_smoothing_replaces_the_training_one_only_when_deployed() -> 
 @pytest.mark.parametrize("bad", ["deploy_smoothing: 1.5", "obs_filter: 0", "during: always"])
 def test_train_rejects_bad_residual_values_naming_them(tmp_path, bad) -> None:
     cfg = tmp_path / "bad.yaml"
-    cfg.write_text((ROOT / "training" / "configs" / "tiny_residual.yaml").read_text().replace("deploy_smoothing: 0.9", bad))
-    done = subprocess.run([sys.executable, str(ROOT / "training" / "train.py"), str(cfg), "--out", str(tmp_path / "o")], capture_output=True, text=True, timeout=600)
+    cfg.write_text(
+        (ROOT / "training" / "configs" / "tiny_residual.yaml").read_text().replace("deploy_smoothing: 0.9", bad)
+    )
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "training" / "train.py"), str(cfg), "--out", str(tmp_path / "o")],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     name = bad.split(":")[0]
     assert done.returncode != 0 and name in done.stderr and "Traceback" not in done.stderr, done.stderr[-2000:]

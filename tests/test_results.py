@@ -18,8 +18,10 @@ PLAIN_RESULTS = RESULTS / "ppo_on_default"  # PPO trained on `default` alone, fo
 LEARNED = "ppo+scripted:ppo_residual_pinch"  # the shipped learned policy
 PLAIN = "ppo:ppo_pinch"
 # Each report: its directory and the policies its command runs (besides random, always there).
-REPORTS = {"main": (RESULTS, ["scripted", "training/policies/ppo_residual_pinch"]),
-           "ppo_on_default": (PLAIN_RESULTS, ["scripted", "training/policies/ppo_pinch"])}
+REPORTS = {
+    "main": (RESULTS, ["scripted", "training/policies/ppo_residual_pinch"]),
+    "ppo_on_default": (PLAIN_RESULTS, ["scripted", "training/policies/ppo_pinch"]),
+}
 
 
 def summary(report: str) -> dict[str, dict[str, tuple[float, float, float]]]:
@@ -51,8 +53,17 @@ def test_a_fixed_subset_of_the_committed_benchmark_is_reproduced(report, tmp_pat
     """The first 6 seeds of three tiers, every policy of the report's command, row for row."""
     out, policies = REPORTS[report]
     tiers = ["default", "shapes", "hard"]
-    cmd = [sys.executable, "training/benchmark.py", *[x for p in policies for x in ("--policy", p)], "--episodes", "6",
-           *[x for t in tiers for x in ("--tier", t)], "--no-media", "--out", str(tmp_path)]
+    cmd = [
+        sys.executable,
+        "training/benchmark.py",
+        *[x for p in policies for x in ("--policy", p)],
+        "--episodes",
+        "6",
+        *[x for t in tiers for x in ("--tier", t)],
+        "--no-media",
+        "--out",
+        str(tmp_path),
+    ]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=1200, cwd=ROOT)
     assert done.returncode == 0, done.stderr[-4000:]
     fresh = episodes(tmp_path / "episodes.csv")
@@ -81,7 +92,16 @@ def separated(res: dict[str, tuple[float, float, float]], a: str, b: str) -> boo
 
 def test_the_committed_benchmark_has_headroom_and_a_working_default() -> None:
     table = summary((RESULTS / "benchmark.md").read_text())
-    assert list(table) == ["nominal", "default", "shapes", "force_tracking", "disturbances", "sensing", "model_error", "hard"]
+    assert list(table) == [
+        "nominal",
+        "default",
+        "shapes",
+        "force_tracking",
+        "disturbances",
+        "sensing",
+        "model_error",
+        "hard",
+    ]
     grasps = ["scripted", LEARNED]
     # Every shipped grasp still holds Pinch-v1's default episodes.
     assert all(table["default"][g][0] >= 0.95 for g in grasps)
@@ -125,7 +145,9 @@ def test_the_residual_policy_generalises_where_ppo_trained_on_default_does_not()
     main, plain = episodes(RESULTS / "episodes.csv"), episodes(PLAIN_RESULTS / "episodes.csv")
     seeds = {r["seed"] for r in plain}
     for tier in ("shapes", "sensing", "model_error", "hard"):
-        learned = [r["success"] == "1" for r in main if r["tier"] == tier and r["policy"] == LEARNED and r["seed"] in seeds]
+        learned = [
+            r["success"] == "1" for r in main if r["tier"] == tier and r["policy"] == LEARNED and r["seed"] in seeds
+        ]
         other = [r["success"] == "1" for r in plain if r["tier"] == tier and r["policy"] == PLAIN]
         assert len(learned) == len(other) >= 200, tier
         assert sum(learned) > sum(other), tier

@@ -74,4 +74,14 @@ def test_to_action_inverts_the_env_mapping() -> None:
 def test_the_scripted_grasp_reads_the_observation_by_name() -> None:
     layout = gym.make("tendon_env/Pinch-v1").unwrapped.observation_layout
     assert ScriptedPinch().layout == layout
-    assert set(layout) >= {"q", "qdot", "tendon_forces", "tip_position", "tip_velocity", "tip_force", "object_rel_pad", "target_force", "previous_action"}
+    assert set(layout) >= {
+        "q",
+        "qdot",
+        "tendon_forces",
+        "tip_position",
+        "tip_velocity",
+        "tip_force",
+        "object_rel_pad",
+        "target_force",
+        "previous_action",
+    }

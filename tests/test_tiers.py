@@ -21,7 +21,16 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_the_tiers_are_the_issue_s_list_and_each_is_registered() -> None:
-    assert list(TIERS) == ["nominal", "default", "shapes", "force_tracking", "disturbances", "sensing", "model_error", "hard"]
+    assert list(TIERS) == [
+        "nominal",
+        "default",
+        "shapes",
+        "force_tracking",
+        "disturbances",
+        "sensing",
+        "model_error",
+        "hard",
+    ]
     for tier, env_id in TIER_IDS.items():
         assert env_id in gym.registry
         env = gym.make(env_id)
@@ -47,30 +56,33 @@ def test_gymnasium_check_env_on_tiers(tier: str) -> None:
     check_env(gym.make(TIER_IDS[tier]).unwrapped, skip_render_check=True)
 
 
-@pytest.mark.parametrize(("kwargs", "field"), [
-    ({"tier": "impossible"}, "tier"),
-    ({"tier": 3}, "tier"),
-    ({"object_shapes": ["box", "torus"]}, "object_shapes"),
-    ({"object_shapes": ["box", "box"]}, "object_shapes"),
-    ({"object_yaw_range_rad": (0.0, 4.0)}, "object_yaw_range_rad"),
-    ({"pad_offset_range_m": (-0.02, 0.0)}, "pad_offset_range_m"),
-    ({"pad_tilt_range_rad": (0.2, 0.1)}, "pad_tilt_range_rad"),
-    ({"pad_friction_range": (0.0, 1.0)}, "pad_friction_range"),
-    ({"force_profile_changes": (3, 1)}, "force_profile_changes"),
-    ({"force_profile_changes": (0, 50)}, "force_profile_changes"),
-    ({"force_profile_ramp_range_s": (0.0, float("nan"))}, "force_profile_ramp_range_s"),
-    ({"impulse_rate_hz": -1.0}, "impulse_rate_hz"),
-    ({"impulse_range_ns": (0.0, 5.0)}, "impulse_range_ns"),
-    ({"pull_range_n": (0.0, float("inf"))}, "pull_range_n"),
-    ({"pull_duration_range_s": (-1.0, 0.1)}, "pull_duration_range_s"),
-    ({"noise_scale_range": (0.0, 100.0)}, "noise_scale_range"),
-    ({"noise_std_q_rad": -0.1}, "noise_std_q_rad"),
-    ({"obs_latency_steps": (0, 11)}, "obs_latency_steps"),
-    ({"action_latency_steps": (-1, 2)}, "action_latency_steps"),
-    ({"plant_routing_radii_scale_range": (0.1, 1.0)}, "plant_routing_radii_scale_range"),
-    ({"plant_pretension_scale_range": (1.0, 2.0)}, "plant_pretension_scale_range"),
-    ({"tier": "hard", "impulse_rate_hz": "often"}, "impulse_rate_hz"),
-])
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        ({"tier": "impossible"}, "tier"),
+        ({"tier": 3}, "tier"),
+        ({"object_shapes": ["box", "torus"]}, "object_shapes"),
+        ({"object_shapes": ["box", "box"]}, "object_shapes"),
+        ({"object_yaw_range_rad": (0.0, 4.0)}, "object_yaw_range_rad"),
+        ({"pad_offset_range_m": (-0.02, 0.0)}, "pad_offset_range_m"),
+        ({"pad_tilt_range_rad": (0.2, 0.1)}, "pad_tilt_range_rad"),
+        ({"pad_friction_range": (0.0, 1.0)}, "pad_friction_range"),
+        ({"force_profile_changes": (3, 1)}, "force_profile_changes"),
+        ({"force_profile_changes": (0, 50)}, "force_profile_changes"),
+        ({"force_profile_ramp_range_s": (0.0, float("nan"))}, "force_profile_ramp_range_s"),
+        ({"impulse_rate_hz": -1.0}, "impulse_rate_hz"),
+        ({"impulse_range_ns": (0.0, 5.0)}, "impulse_range_ns"),
+        ({"pull_range_n": (0.0, float("inf"))}, "pull_range_n"),
+        ({"pull_duration_range_s": (-1.0, 0.1)}, "pull_duration_range_s"),
+        ({"noise_scale_range": (0.0, 100.0)}, "noise_scale_range"),
+        ({"noise_std_q_rad": -0.1}, "noise_std_q_rad"),
+        ({"obs_latency_steps": (0, 11)}, "obs_latency_steps"),
+        ({"action_latency_steps": (-1, 2)}, "action_latency_steps"),
+        ({"plant_routing_radii_scale_range": (0.1, 1.0)}, "plant_routing_radii_scale_range"),
+        ({"plant_pretension_scale_range": (1.0, 2.0)}, "plant_pretension_scale_range"),
+        ({"tier": "hard", "impulse_rate_hz": "often"}, "impulse_rate_hz"),
+    ],
+)
 def test_invalid_condition_values_raise_config_error_naming_the_field(kwargs: dict, field: str) -> None:
     for make in (lambda: tendon_env.PinchEnv(**kwargs), lambda: tendon_env.make_vec(num_envs=2, **kwargs)):
         with pytest.raises(ConfigError) as err:
@@ -93,7 +105,7 @@ def test_reset_info_reports_the_drawn_conditions() -> None:
     assert set(c) >= {"force_profile", "impulses", "pulls", "noise_scale", "obs_latency_steps", "action_latency_steps"}
     assert info["scene"]["object"]["shape"] in ("box", "cylinder", "sphere", "capsule")
     layout = env.unwrapped.observation_layout
-    obs, *_ , step_info = env.step(env.action_space.sample())
+    obs, *_, step_info = env.step(env.action_space.sample())
     assert {"impulse_ns", "pull_force_n"} <= set(step_info)
     assert obs[layout["target_force"]][0] == np.float32(step_info["target_force_n"])
 

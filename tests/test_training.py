@@ -16,7 +16,14 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def train(out: Path, *extra: str) -> subprocess.CompletedProcess:
-    cmd = [sys.executable, str(ROOT / "training" / "train.py"), str(ROOT / "training" / "configs" / "tiny.yaml"), "--out", str(out), *extra]
+    cmd = [
+        sys.executable,
+        str(ROOT / "training" / "train.py"),
+        str(ROOT / "training" / "configs" / "tiny.yaml"),
+        "--out",
+        str(out),
+        *extra,
+    ]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=600, check=True)
 
 
@@ -29,7 +36,15 @@ def test_train_tiny_config_end_to_end_and_resume(tmp_path) -> None:
     out = tmp_path / "run"
     done = train(out)
     assert "trained 1024 steps" in done.stdout, done.stdout + done.stderr
-    for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "eval.csv", "learning_curve.png", "best/model.zip", "best/vecnormalize.pkl"):
+    for name in (
+        "model.zip",
+        "vecnormalize.pkl",
+        "config.yaml",
+        "eval.csv",
+        "learning_curve.png",
+        "best/model.zip",
+        "best/vecnormalize.pkl",
+    ):
         assert (out / name).exists(), name
     with (out / "eval.csv").open() as f:
         rows = list(csv.DictReader(f))
@@ -44,11 +59,30 @@ def test_train_tiny_config_end_to_end_and_resume(tmp_path) -> None:
     assert action.shape == (2, 6) and np.isfinite(action).all()
     # benchmark.py loads the trained model next to the scripted grasp.
     bench = tmp_path / "bench"
-    cmd = [sys.executable, str(ROOT / "training" / "benchmark.py"), "--policy", "scripted", "--policy", str(out), "--episodes", "2", "--n-envs", "2",
-           "--tier", "default", "--tier", "hard", "--no-media", "--out", str(bench)]
+    cmd = [
+        sys.executable,
+        str(ROOT / "training" / "benchmark.py"),
+        "--policy",
+        "scripted",
+        "--policy",
+        str(out),
+        "--episodes",
+        "2",
+        "--n-envs",
+        "2",
+        "--tier",
+        "default",
+        "--tier",
+        "hard",
+        "--no-media",
+        "--out",
+        str(bench),
+    ]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=600, check=True)
     rows = [line.split(" |")[0] for line in (bench / "benchmark.md").read_text().splitlines() if line.startswith("| ")]
-    assert rows.count("| ppo:run") == 2 and rows.count("| scripted") == 2 and rows.count("| random") == 2, done.stdout + done.stderr
+    assert rows.count("| ppo:run") == 2 and rows.count("| scripted") == 2 and rows.count("| random") == 2, (
+        done.stdout + done.stderr
+    )
     # Resume: continues from the newest checkpoint up to the new total.
     resumed = train(out, "--resume", "--total-timesteps", "2048")
     assert "resuming from" in resumed.stdout and "trained 2048 steps" in resumed.stdout, resumed.stdout + resumed.stderr
@@ -70,8 +104,21 @@ def _training_module(name: str):
 
 
 def benchmark(out: Path, *extra: str) -> str:
-    cmd = [sys.executable, str(ROOT / "training" / "benchmark.py"), "--policy", "scripted", "--episodes", "4", "--tier", "force_tracking", "--tier", "shapes",
-           "--out", str(out), *extra]
+    cmd = [
+        sys.executable,
+        str(ROOT / "training" / "benchmark.py"),
+        "--policy",
+        "scripted",
+        "--episodes",
+        "4",
+        "--tier",
+        "force_tracking",
+        "--tier",
+        "shapes",
+        "--out",
+        str(out),
+        *extra,
+    ]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=600, check=True)
     return (out / "benchmark.md").read_text()
 
@@ -85,7 +132,13 @@ def test_benchmark_writes_the_report_plots_and_animation(tmp_path) -> None:
     assert all(0.0 <= s <= 1.0 for s in success)
     summary = [line for line in report.splitlines() if line.startswith("| `")]
     assert [line.split("|")[1].strip() for line in summary] == ["`shapes`", "`force_tracking`"]
-    for name in ("success_vs_conditions.png", "traces.png", "pinch_shapes.gif", "pinch_force_tracking.gif", "episodes.csv"):
+    for name in (
+        "success_vs_conditions.png",
+        "traces.png",
+        "pinch_shapes.gif",
+        "pinch_force_tracking.gif",
+        "episodes.csv",
+    ):
         assert (tmp_path / "a" / name).stat().st_size > 1000, name
     from PIL import Image
 
@@ -101,13 +154,39 @@ def test_benchmark_writes_the_report_plots_and_animation(tmp_path) -> None:
 
 
 def test_benchmark_rejects_a_missing_policy(tmp_path) -> None:
-    cmd = [sys.executable, str(ROOT / "training" / "benchmark.py"), "--policy", str(tmp_path / "nope"), "--episodes", "1", "--out", str(tmp_path)]
+    cmd = [
+        sys.executable,
+        str(ROOT / "training" / "benchmark.py"),
+        "--policy",
+        str(tmp_path / "nope"),
+        "--episodes",
+        "1",
+        "--out",
+        str(tmp_path),
+    ]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert done.returncode != 0 and "nope" in done.stderr
 
 
 def zoo(tmp_path: Path, *extra: str) -> Path:
-    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "tendon_env/Pinch-v1", "--gym-packages", "tendon_env", "-n", "256", "--seed", "0", "-f", str(tmp_path), *extra]
+    cmd = [
+        sys.executable,
+        "-m",
+        "rl_zoo3.train",
+        "--algo",
+        "ppo",
+        "--env",
+        "tendon_env/Pinch-v1",
+        "--gym-packages",
+        "tendon_env",
+        "-n",
+        "256",
+        "--seed",
+        "0",
+        "-f",
+        str(tmp_path),
+        *extra,
+    ]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=tmp_path)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-4000:]
     (model,) = (tmp_path / "ppo").glob("tendon_env-Pinch-v1_*/tendon_env-Pinch-v1.zip")
@@ -119,38 +198,74 @@ def test_rl_zoo3_entry_starts(tmp_path) -> None:
     from stable_baselines3 import PPO
 
     model = PPO.load(zoo(tmp_path), device="cpu")
-    assert model.observation_space.shape == gym.make("tendon_env/Pinch-v1").observation_space.shape and model.action_space.shape == (6,)
+    assert model.observation_space.shape == gym.make(
+        "tendon_env/Pinch-v1"
+    ).observation_space.shape and model.action_space.shape == (6,)
 
 
 def test_rl_zoo3_with_the_shipped_hyperparameters(tmp_path) -> None:
-    model = zoo(tmp_path, "--conf-file", str(ROOT / "training" / "rl_zoo3" / "ppo.yml"), "--env-kwargs", "w_force:3.0", "w_saturation:1.0")
+    model = zoo(
+        tmp_path,
+        "--conf-file",
+        str(ROOT / "training" / "rl_zoo3" / "ppo.yml"),
+        "--env-kwargs",
+        "w_force:3.0",
+        "w_saturation:1.0",
+    )
     assert (model.parent / "tendon_env-Pinch-v1" / "vecnormalize.pkl").exists()
     config = (model.parent / "tendon_env-Pinch-v1" / "config.yml").read_text()
     assert "log_std_init=-1.5" in config
-
 
 
 def test_train_sac_tiny_config_and_benchmark_loads_it(tmp_path) -> None:
     from stable_baselines3 import SAC
 
     out = tmp_path / "sac"
-    cmd = [sys.executable, str(ROOT / "training" / "train.py"), str(ROOT / "training" / "configs" / "tiny_sac.yaml"), "--out", str(out)]
+    cmd = [
+        sys.executable,
+        str(ROOT / "training" / "train.py"),
+        str(ROOT / "training" / "configs" / "tiny_sac.yaml"),
+        "--out",
+        str(out),
+    ]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0 and "trained 600 steps" in done.stdout, done.stdout + done.stderr[-3000:]
     assert isinstance(SAC.load(out / "best" / "model.zip", device="cpu"), SAC)
     assert (out / "best" / "config.yaml").exists()
     bench = tmp_path / "bench"
-    cmd = [sys.executable, str(ROOT / "training" / "benchmark.py"), "--policy", str(out / "best"), "--episodes", "1", "--n-envs", "1", "--tier", "nominal",
-           "--tier", "default", "--no-media", "--out", str(bench)]
+    cmd = [
+        sys.executable,
+        str(ROOT / "training" / "benchmark.py"),
+        "--policy",
+        str(out / "best"),
+        "--episodes",
+        "1",
+        "--n-envs",
+        "1",
+        "--tier",
+        "nominal",
+        "--tier",
+        "default",
+        "--no-media",
+        "--out",
+        str(bench),
+    ]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-3000:]
-    assert [line.startswith("| sac:sac |") for line in (bench / "benchmark.md").read_text().splitlines()].count(True) == 2
+    assert [line.startswith("| sac:sac |") for line in (bench / "benchmark.md").read_text().splitlines()].count(
+        True
+    ) == 2
 
 
 def test_train_rejects_an_unknown_config_key(tmp_path) -> None:
     bad = tmp_path / "bad.yaml"
     bad.write_text((ROOT / "training" / "configs" / "tiny.yaml").read_text() + "learning_rat: 0.1\n")
-    done = subprocess.run([sys.executable, str(ROOT / "training" / "train.py"), str(bad), "--out", str(tmp_path / "o")], capture_output=True, text=True, timeout=600)
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "training" / "train.py"), str(bad), "--out", str(tmp_path / "o")],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert done.returncode != 0 and "learning_rat" in done.stderr
 
 
@@ -200,9 +315,15 @@ def test_the_report_names_exactly_the_tiers_whose_intervals_separate_two_grasps(
         return {"success": k / n, "ci_lo": lo, "ci_hi": hi}
 
     @settings(max_examples=200, deadline=None)
-    @given(st.integers(1, 500), st.lists(st.tuples(st.integers(0, 500), st.integers(0, 500), st.integers(0, 500)), min_size=1, max_size=4))
+    @given(
+        st.integers(1, 500),
+        st.lists(st.tuples(st.integers(0, 500), st.integers(0, 500), st.integers(0, 500)), min_size=1, max_size=4),
+    )
     def check(n: int, counts: list[tuple[int, int, int]]) -> None:
-        rows = {f"t{i}": {"random": row(min(r, n), n), "a": row(min(a, n), n), "b": row(min(b, n), n)} for i, (r, a, b) in enumerate(counts)}
+        rows = {
+            f"t{i}": {"random": row(min(r, n), n), "a": row(min(a, n), n), "b": row(min(b, n), n)}
+            for i, (r, a, b) in enumerate(counts)
+        }
         listed = "\n".join(bench.separations(rows))
         for tier, res in rows.items():
             disjoint = res["a"]["ci_lo"] > res["b"]["ci_hi"] or res["b"]["ci_lo"] > res["a"]["ci_hi"]
@@ -214,7 +335,9 @@ def test_the_report_names_exactly_the_tiers_whose_intervals_separate_two_grasps(
     check()
     # A hand-computed case: 0.95 of 400 against 0.88 of 400 is disjoint; against 0.93, not.
     assert bench.separations({"sensing": {"a": row(380, 400), "b": row(352, 400)}}) == ["- `sensing`: a > b"]
-    assert bench.separations({"sensing": {"a": row(380, 400), "b": row(372, 400)}}) == ["- none: on every tier the grasps' intervals overlap"]
+    assert bench.separations({"sensing": {"a": row(380, 400), "b": row(372, 400)}}) == [
+        "- none: on every tier the grasps' intervals overlap"
+    ]
 
 
 def test_the_main_command_installs_every_package_the_benchmark_imports() -> None:
@@ -243,11 +366,15 @@ def test_the_main_command_installs_every_package_the_benchmark_imports() -> None
     installed = closure("tendon_env", frozenset(extra.split(",")), set())
     tree = ast.parse((ROOT / "training" / "benchmark.py").read_text())
     modules = {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
-    modules |= {n.module.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module and n.level == 0}
+    modules |= {
+        n.module.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module and n.level == 0
+    }
     third_party = modules - set(sys.stdlib_module_names) - {"tendon_env", "ray_cluster", "ray", "__future__"}
     dists = metadata.packages_distributions()
     for mod in sorted(third_party):
-        assert any(d.lower().replace("_", "-") in installed for d in dists[mod]), f"{mod} ({dists[mod]}) is not installed by the extra {extra!r}"
+        assert any(d.lower().replace("_", "-") in installed for d in dists[mod]), (
+            f"{mod} ({dists[mod]}) is not installed by the extra {extra!r}"
+        )
 
 
 def test_the_separation_probability_is_the_exact_binomial_sum() -> None:
@@ -262,8 +389,12 @@ def test_the_separation_probability_is_the_exact_binomial_sum() -> None:
     @given(st.integers(1, 40), st.floats(0.0, 1.0), st.floats(0.0, 1.0))
     def check(n: int, pa: float, pb: float) -> None:
         pmf = lambda k, p: math.comb(n, k) * p**k * (1 - p) ** (n - k)  # noqa: E731
-        brute = sum(pmf(i, pa) * pmf(j, pb) for i in range(n + 1) for j in range(n + 1)
-                    if bench.wilson(i, n)[0] > bench.wilson(j, n)[1] or bench.wilson(j, n)[0] > bench.wilson(i, n)[1])
+        brute = sum(
+            pmf(i, pa) * pmf(j, pb)
+            for i in range(n + 1)
+            for j in range(n + 1)
+            if bench.wilson(i, n)[0] > bench.wilson(j, n)[1] or bench.wilson(j, n)[0] > bench.wilson(i, n)[1]
+        )
         assert math.isclose(power.separation_probability(pa, pb, n), brute, abs_tol=1e-9)
 
     check()
@@ -275,8 +406,18 @@ def test_the_separation_probability_is_the_exact_binomial_sum() -> None:
 
 def test_power_script_prints_and_rejects_bad_rates() -> None:
     script = str(ROOT / "training" / "power.py")
-    done = subprocess.run([sys.executable, script, "--success", "0.97", "0.8925", "--episodes", "200", "400"], capture_output=True, text=True, timeout=120)
+    done = subprocess.run(
+        [sys.executable, script, "--success", "0.97", "0.8925", "--episodes", "200", "400"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert done.returncode == 0, done.stderr
-    assert done.stdout.splitlines() == ["200 episodes: P(disjoint 95 % intervals) = 0.637", "400 episodes: P(disjoint 95 % intervals) = 0.957"]
-    bad = subprocess.run([sys.executable, script, "--success", "1.2", "0.5"], capture_output=True, text=True, timeout=120)
+    assert done.stdout.splitlines() == [
+        "200 episodes: P(disjoint 95 % intervals) = 0.637",
+        "400 episodes: P(disjoint 95 % intervals) = 0.957",
+    ]
+    bad = subprocess.run(
+        [sys.executable, script, "--success", "1.2", "0.5"], capture_output=True, text=True, timeout=120
+    )
     assert bad.returncode == 2 and "--success" in bad.stderr

@@ -39,7 +39,10 @@ def assert_same(a, b, path="") -> None:
 def test_vector_env_equals_eight_single_envs(mode: str, threads: int) -> None:
     n, horizon = 8, 40  # a short TimeLimit gives several autoresets in 130 steps
     vec = tendon_env.make_vec(num_envs=n, num_threads=threads, autoreset_mode=mode, max_episode_steps=horizon)
-    singles = SyncVectorEnv([lambda: gym.make("tendon_env/Pinch-v1", max_episode_steps=horizon) for _ in range(n)], autoreset_mode=MODES[mode])
+    singles = SyncVectorEnv(
+        [lambda: gym.make("tendon_env/Pinch-v1", max_episode_steps=horizon) for _ in range(n)],
+        autoreset_mode=MODES[mode],
+    )
     assert vec.num_threads == threads
     assert_same(vec.reset(seed=21), singles.reset(seed=21))
     rng = np.random.default_rng(3)

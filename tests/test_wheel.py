@@ -36,23 +36,35 @@ def test_the_wheel_installs_without_rust_and_runs_the_quickstart(tmp_path) -> No
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     # A PATH without cargo/rustc: the wheel must not need them.
-    path = os.pathsep.join(p for p in os.environ["PATH"].split(os.pathsep) if not (Path(p) / "cargo").exists() and not (Path(p) / "rustc").exists())
+    path = os.pathsep.join(
+        p
+        for p in os.environ["PATH"].split(os.pathsep)
+        if not (Path(p) / "cargo").exists() and not (Path(p) / "rustc").exists()
+    )
     env = {**os.environ, "PATH": f"{venv / 'bin'}{os.pathsep}{path}"}
     env.pop("CARGO_HOME", None)
     assert shutil.which("cargo", path=env["PATH"]) is None and shutil.which("rustc", path=env["PATH"]) is None
-    subprocess.run([str(venv / "bin" / "python"), "-m", "pip", "install", "--quiet", str(wheel)], check=True, env=env, timeout=900)
+    subprocess.run(
+        [str(venv / "bin" / "python"), "-m", "pip", "install", "--quiet", str(wheel)], check=True, env=env, timeout=900
+    )
     script = tmp_path / "quickstart.py"
     script.write_text(quickstart())
-    done = subprocess.run([str(venv / "bin" / "python"), str(script)], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
+    done = subprocess.run(
+        [str(venv / "bin" / "python"), str(script)], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300
+    )
     assert done.returncode == 0, done.stderr[-3000:]
     assert "reward_force" in done.stdout, done.stdout
-    check = ("import gymnasium as gym, tendon_env\n"
-             "from gymnasium.utils.env_checker import check_env\n"
-             "check_env(gym.make('tendon_env/Pinch-v1').unwrapped)\n"
-             "v = gym.make_vec('tendon_env/Pinch-v1', num_envs=3, vectorization_mode='vector_entry_point')\n"
-             "v.reset(seed=0)\n"
-             "assert v.step(v.action_space.sample())[0].shape == (3, *v.single_observation_space.shape)\n"
-             "print(gym.__version__)\n")
-    done = subprocess.run([str(venv / "bin" / "python"), "-c", check], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
+    check = (
+        "import gymnasium as gym, tendon_env\n"
+        "from gymnasium.utils.env_checker import check_env\n"
+        "check_env(gym.make('tendon_env/Pinch-v1').unwrapped)\n"
+        "v = gym.make_vec('tendon_env/Pinch-v1', num_envs=3, vectorization_mode='vector_entry_point')\n"
+        "v.reset(seed=0)\n"
+        "assert v.step(v.action_space.sample())[0].shape == (3, *v.single_observation_space.shape)\n"
+        "print(gym.__version__)\n"
+    )
+    done = subprocess.run(
+        [str(venv / "bin" / "python"), "-c", check], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300
+    )
     assert done.returncode == 0, done.stderr[-3000:]
     assert done.stdout.strip().startswith("1.4."), done.stdout

@@ -30,8 +30,16 @@ RESERVED = {"episode", "_episode", "terminal_observation", "TimeLimit.truncated"
 def make(kind: str, mode: str) -> gym.vector.VectorEnv:
     """``PinchHard-v1`` as the native vector env or as Gymnasium's SyncVectorEnv of single envs."""
     if kind == "native":
-        return gym.make_vec(ENV_ID, num_envs=N, vectorization_mode="vector_entry_point", autoreset_mode=mode, max_episode_steps=HORIZON)
-    return gym.make_vec(ENV_ID, num_envs=N, vectorization_mode="sync", max_episode_steps=HORIZON, vector_kwargs={"autoreset_mode": MODES[mode]})
+        return gym.make_vec(
+            ENV_ID, num_envs=N, vectorization_mode="vector_entry_point", autoreset_mode=mode, max_episode_steps=HORIZON
+        )
+    return gym.make_vec(
+        ENV_ID,
+        num_envs=N,
+        vectorization_mode="sync",
+        max_episode_steps=HORIZON,
+        vector_kwargs={"autoreset_mode": MODES[mode]},
+    )
 
 
 class Probe(gym.vector.VectorWrapper):
@@ -78,7 +86,9 @@ def rollout(env: gym.vector.VectorEnv, probe: Probe, low: float = -1.0, high: fl
     rng = np.random.default_rng(5)
     env.reset(seed=0)
     out = [env.step(rng.uniform(low, high, (N, 6)).astype(np.float32)) for _ in range(STEPS)]
-    assert probe.coincided and len(probe.episodes) >= 2 * N, "episodes ended at different steps, one env's reset beside another's end"
+    assert probe.coincided and len(probe.episodes) >= 2 * N, (
+        "episodes ended at different steps, one env's reset beside another's end"
+    )
     return out
 
 
@@ -92,7 +102,11 @@ KINDS = ["native", "sync"]
 
 #: Gymnasium < 1.4's vector RecordEpisodeStatistics assumes next-step autoreset: in same-step mode
 #: it drops the first step of every episode after the first (fixed upstream, Gymnasium PR #1624).
-SAME_STEP_STATS = pytest.mark.xfail(tuple(map(int, gym.__version__.split(".")[:2])) < (1, 4), reason="Gymnasium < 1.4 counts same-step episodes one step short (PR #1624)", strict=True)
+SAME_STEP_STATS = pytest.mark.xfail(
+    tuple(map(int, gym.__version__.split(".")[:2])) < (1, 4),
+    reason="Gymnasium < 1.4 counts same-step episodes one step short (PR #1624)",
+    strict=True,
+)
 
 
 @pytest.mark.parametrize("mode", ["next_step", pytest.param("same_step", marks=SAME_STEP_STATS)])
@@ -101,7 +115,12 @@ def test_record_episode_statistics_counts_the_episodes(kind: str, mode: str) -> 
     base, probe = probed(kind, mode)
     env = vw.RecordEpisodeStatistics(base)
     out = rollout(env, probe)
-    recorded = [(t, i, float(info["episode"]["r"][i]), int(info["episode"]["l"][i])) for t, (*_, info) in enumerate(out) if "episode" in info for i in np.flatnonzero(info["_episode"])]
+    recorded = [
+        (t, i, float(info["episode"]["r"][i]), int(info["episode"]["l"][i]))
+        for t, (*_, info) in enumerate(out)
+        if "episode" in info
+        for i in np.flatnonzero(info["_episode"])
+    ]
     assert recorded == probe.episodes
 
 
@@ -177,13 +196,20 @@ def test_the_cleanrl_stack_records_the_envs_own_returns_and_lengths() -> None:
     env = vw.NormalizeReward(env, gamma=0.99)
     env = vw.TransformReward(env, lambda r: np.clip(r, -10, 10))
     out = rollout(env, probe, -2.0, 2.0)
-    recorded = [(t, i, float(info["episode"]["r"][i]), int(info["episode"]["l"][i])) for t, (*_, info) in enumerate(out) if "episode" in info for i in np.flatnonzero(info["_episode"])]
+    recorded = [
+        (t, i, float(info["episode"]["r"][i]), int(info["episode"]["l"][i]))
+        for t, (*_, info) in enumerate(out)
+        if "episode" in info
+        for i in np.flatnonzero(info["_episode"])
+    ]
     assert recorded == probe.episodes
     assert all(np.isfinite(o[0]).all() and np.abs(o[0]).max() <= 10 for o in out)
 
 
 # --- info keys ---------------------------------------------------------------------------------
-@pytest.mark.parametrize("env_id", ["tendon_env/Pinch-v1", ENV_ID, "tendon_env/FingerJoint-v0", "tendon_env/FingerCartesian-v0"])
+@pytest.mark.parametrize(
+    "env_id", ["tendon_env/Pinch-v1", ENV_ID, "tendon_env/FingerJoint-v0", "tendon_env/FingerCartesian-v0"]
+)
 def test_no_info_key_is_one_a_wrapper_reserves(env_id: str) -> None:
     env = gym.make(env_id)
     _, info = env.reset(seed=1)
@@ -233,12 +259,19 @@ def test_single_frame_stack_and_time_aware_observation() -> None:
     for t in range(1, 30):
         obs, *_ = env.step(env.action_space.sample())
         frames.append(obs[:-1].reshape(4, d)[-1])
-        np.testing.assert_array_equal(obs[:-1].reshape(4, d), np.stack([frames[max(0, k)] for k in range(t - 3, t + 1)]))
+        np.testing.assert_array_equal(
+            obs[:-1].reshape(4, d), np.stack([frames[max(0, k)] for k in range(t - 3, t + 1)])
+        )
         assert obs[-1] == t
 
 
 def test_single_record_video(tmp_path: Path) -> None:
-    env = gym.wrappers.RecordVideo(gym.make(ENV_ID, render_mode="rgb_array", render_width=64, render_height=64, max_episode_steps=30), str(tmp_path / "v"), episode_trigger=lambda e: True, disable_logger=True)
+    env = gym.wrappers.RecordVideo(
+        gym.make(ENV_ID, render_mode="rgb_array", render_width=64, render_height=64, max_episode_steps=30),
+        str(tmp_path / "v"),
+        episode_trigger=lambda e: True,
+        disable_logger=True,
+    )
     single_episodes(env, 1)
     env.close()
     videos = list((tmp_path / "v").glob("*.mp4"))
@@ -311,7 +344,12 @@ def test_sb3_vec_monitor() -> None:
     base = tendon_vec()
     probe = SB3Probe(base)
     out = sb3_rollout(VecMonitor(base))
-    recorded = [(t, i, float(info["episode"]["r"]), int(info["episode"]["l"])) for t, (*_, infos) in enumerate(out) for i, info in enumerate(infos) if "episode" in info]
+    recorded = [
+        (t, i, float(info["episode"]["r"]), int(info["episode"]["l"]))
+        for t, (*_, infos) in enumerate(out)
+        for i, info in enumerate(infos)
+        if "episode" in info
+    ]
     assert len(recorded) >= 2 * N and recorded == probe.episodes()
     assert len({t for t, *_ in recorded}) > 1, "episodes ended at different steps"
 
@@ -340,7 +378,12 @@ def test_sb3_vec_normalize_and_frame_stack() -> None:
 def test_sb3_vec_video_recorder(tmp_path: Path) -> None:
     from stable_baselines3.common.vec_env import VecVideoRecorder
 
-    venv = VecVideoRecorder(tendon_vec(render_mode="rgb_array", render_width=48, render_height=48), str(tmp_path / "v"), record_video_trigger=lambda s: s == 0, video_length=40)
+    venv = VecVideoRecorder(
+        tendon_vec(render_mode="rgb_array", render_width=48, render_height=48),
+        str(tmp_path / "v"),
+        record_video_trigger=lambda s: s == 0,
+        video_length=40,
+    )
     sb3_rollout(venv, 45)
     venv.close()
     videos = list((tmp_path / "v").glob("*.mp4"))
@@ -353,11 +396,28 @@ def test_the_cleanrl_example_trains_and_records_the_envs_own_episodes(tmp_path: 
     records equal the raw env's summed rewards and lengths, and it writes its evaluation."""
     import importlib.util
 
-    spec = importlib.util.spec_from_file_location("cleanrl_ppo", Path(__file__).parents[1] / "examples" / "cleanrl_ppo.py")
+    spec = importlib.util.spec_from_file_location(
+        "cleanrl_ppo", Path(__file__).parents[1] / "examples" / "cleanrl_ppo.py"
+    )
     assert spec is not None and spec.loader is not None
     example = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(example)
-    args = example.parse_args(["--env-id", ENV_ID, "--num-envs", str(N), "--num-steps", "160", "--total-timesteps", str(2 * N * 160), "--eval-episodes", "8", "--out", str(tmp_path)])
+    args = example.parse_args(
+        [
+            "--env-id",
+            ENV_ID,
+            "--num-envs",
+            str(N),
+            "--num-steps",
+            "160",
+            "--total-timesteps",
+            str(2 * N * 160),
+            "--eval-episodes",
+            "8",
+            "--out",
+            str(tmp_path),
+        ]
+    )
     probes: list[Probe] = []
     episodes = example.train(args, base=lambda e: probes.append(Probe(e)) or probes[-1])
     (probe,) = probes

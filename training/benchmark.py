@@ -73,12 +73,21 @@ def drawn_conditions(info: dict[str, Any]) -> dict[str, float | str]:
     o, plant = ep["object"], ep["plant_error"]
     radii = np.asarray(plant["routing_radii_scale"], float)
     return {
-        "shape": o["shape"], "size_mm": 1e3 * o["size_m"], "mass_g": 1e3 * o["mass_kg"], "friction": o["friction"], "yaw_rad": o["yaw_rad"],
-        "target_n": float(info["target_force_n"]), "force_changes": len(c["force_profile"]),
-        "impulse_ns": c["impulse_ns"] if c["impulses"] else 0.0, "pull_n": c["pull_n"] if c["pulls"] else 0.0,
-        "noise_scale": c["noise_scale"], "latency_steps": c["obs_latency_steps"] + c["action_latency_steps"],
-        "pad_friction": ep["thumb_pad"]["friction"], "plant_radii_error": float(np.max(np.abs(radii - 1.0))),
-        "plant_stiffness_scale": plant["tendon_stiffness_scale"], "plant_pretension_scale": plant["pretension_scale"],
+        "shape": o["shape"],
+        "size_mm": 1e3 * o["size_m"],
+        "mass_g": 1e3 * o["mass_kg"],
+        "friction": o["friction"],
+        "yaw_rad": o["yaw_rad"],
+        "target_n": float(info["target_force_n"]),
+        "force_changes": len(c["force_profile"]),
+        "impulse_ns": c["impulse_ns"] if c["impulses"] else 0.0,
+        "pull_n": c["pull_n"] if c["pulls"] else 0.0,
+        "noise_scale": c["noise_scale"],
+        "latency_steps": c["obs_latency_steps"] + c["action_latency_steps"],
+        "pad_friction": ep["thumb_pad"]["friction"],
+        "plant_radii_error": float(np.max(np.abs(radii - 1.0))),
+        "plant_stiffness_scale": plant["tendon_stiffness_scale"],
+        "plant_pretension_scale": plant["pretension_scale"],
     }
 
 
@@ -115,8 +124,10 @@ class Policy:
 
         missing = [f for f in ("model.zip", "vecnormalize.pkl", "config.yaml") if not (root / f).is_file()]
         if missing:
-            raise SystemExit(f"--policy {spec}: not a training output directory (missing {', '.join(missing)}); give 'scripted', 'random', "
-                             "a train.py --out (or its best/) or a train_rllib.py export (its best/ or policy/)")
+            raise SystemExit(
+                f"--policy {spec}: not a training output directory (missing {', '.join(missing)}); give 'scripted', 'random', "
+                "a train.py --out (or its best/) or a train_rllib.py export (its best/ or policy/)"
+            )
         cfg = yaml.safe_load((root / "config.yaml").read_text())
         algo = cfg.get("algo", "ppo")
         self._model = (SAC if algo == "sac" else PPO).load(root / "model.zip", device="cpu")
@@ -144,11 +155,15 @@ class Policy:
             aug, state = self._residual.observe(obs, state, starts)
             residual, _ = self._model.predict(self._norm.normalize_obs(aug), deterministic=True)
             return self._residual.act(residual, state), state
-        action, _ = self._model.predict(obs if self._norm is None else self._norm.normalize_obs(obs), deterministic=True)
+        action, _ = self._model.predict(
+            obs if self._norm is None else self._norm.normalize_obs(obs), deterministic=True
+        )
         return action, None
 
 
-def run_policy(policy: Policy, seeds: list[int], n_envs: int, progress: Any, tier: str = "default", num_threads: int = 0) -> list[Episode]:
+def run_policy(
+    policy: Policy, seeds: list[int], n_envs: int, progress: Any, tier: str = "default", num_threads: int = 0
+) -> list[Episode]:
     """Runs every seed once on a native vector env of the tier (``num_threads`` rayon threads,
     0 = all cores); returns per-episode traces. The policy always acts on a batch of ``n_envs``
     rows (padded when fewer seeds than envs): a network's floating-point sums depend on the
@@ -195,7 +210,11 @@ def run_policy(policy: Policy, seeds: list[int], n_envs: int, progress: Any, tie
             ep.scaled_ticks += int(src["torque_scaled_ticks"][i])
             ep.ticks += 20
             if done[i]:
-                ep.success, ep.fell, ep.slip_m = bool(src["is_success"][i]), bool(src["object_fell"][i]), float(src["slip_m"][i])
+                ep.success, ep.fell, ep.slip_m = (
+                    bool(src["is_success"][i]),
+                    bool(src["object_fell"][i]),
+                    float(src["slip_m"][i]),
+                )
                 episodes.append(ep)
                 progress.update(1)
                 if todo:
@@ -218,11 +237,17 @@ def pack(spec: str) -> dict[str, bytes] | None:
     from tendon_env import rllib
 
     root = Path(spec)
-    files = [f for f in root.rglob("*") if f.is_file()] if rllib.is_exported(root) else [root / n for n in ("model.zip", "vecnormalize.pkl", "config.yaml")]
+    files = (
+        [f for f in root.rglob("*") if f.is_file()]
+        if rllib.is_exported(root)
+        else [root / n for n in ("model.zip", "vecnormalize.pkl", "config.yaml")]
+    )
     return {str(f.relative_to(root)): f.read_bytes() for f in sorted(files)}
 
 
-def run_shard(spec: str, files: dict[str, bytes] | None, seeds: list[int], n_envs: int, tier: str) -> list[dict[str, Any]]:
+def run_shard(
+    spec: str, files: dict[str, bytes] | None, seeds: list[int], n_envs: int, tier: str
+) -> list[dict[str, Any]]:
     """One Ray task: ``run_policy`` on a shard of the seeds of one tier, with the policy unpacked
     from ``files``; returns the episodes as dicts."""
     import tempfile
@@ -242,8 +267,15 @@ def run_shard(spec: str, files: dict[str, bytes] | None, seeds: list[int], n_env
         return [asdict(e) for e in run_policy(policy, seeds, n_envs, _NoProgress(), tier, num_threads=1)]
 
 
-def run_on_ray(address: str | None, policies: list[Policy], tiers: list[str], seeds: list[int], n_envs: int, shard_size: int,
-               bar: Any) -> dict[str, dict[str, list[Episode]]]:
+def run_on_ray(
+    address: str | None,
+    policies: list[Policy],
+    tiers: list[str],
+    seeds: list[int],
+    n_envs: int,
+    shard_size: int,
+    bar: Any,
+) -> dict[str, dict[str, list[Episode]]]:
     """Every (tier, policy) pair's seeds in shards of ``shard_size``, one Ray task each (retried
     by Ray if its worker dies); the same episodes as the local run, whatever the shards."""
     from ray_cluster import connect
@@ -257,7 +289,7 @@ def run_on_ray(address: str | None, policies: list[Policy], tiers: list[str], se
         for pol in policies:
             files = ray.put(pack(pol.spec))
             for k in range(0, len(seeds), shard_size):
-                shard = seeds[k:k + shard_size]
+                shard = seeds[k : k + shard_size]
                 pending[task.remote(pol.spec, files, shard, n_envs, tier)] = (tier, pol.name)
     collected: dict[tuple[str, str], list[Episode]] = {key: [] for key in pending.values()}
     while pending:
@@ -266,7 +298,10 @@ def run_on_ray(address: str | None, policies: list[Policy], tiers: list[str], se
             eps = [Episode(**d) for d in ray.get(ref)]
             collected[pending.pop(ref)].extend(eps)
             bar.update(len(eps))
-    return {tier: {pol.name: sorted(collected[(tier, pol.name)], key=lambda e: e.seed) for pol in policies} for tier in tiers}
+    return {
+        tier: {pol.name: sorted(collected[(tier, pol.name)], key=lambda e: e.seed) for pol in policies}
+        for tier in tiers
+    }
 
 
 def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -301,7 +336,10 @@ def metrics(eps: list[Episode]) -> dict[str, float]:
     rms = [r for r in map(force_rms, eps) if not math.isnan(r)]
     ticks = sum(e.ticks for e in eps)
     return {
-        "episodes": len(eps), "success": k / len(eps), "ci_lo": lo, "ci_hi": hi,
+        "episodes": len(eps),
+        "success": k / len(eps),
+        "ci_lo": lo,
+        "ci_hi": hi,
         "time_to_stable_s": float(np.median(stable)) if stable else math.nan,
         "force_rms_n": float(np.median(rms)) if rms else math.nan,
         "peak_tendon_n": float(np.max([e.peak_tendon_force_n for e in eps])),
@@ -327,12 +365,43 @@ def episodes_csv(results: dict[str, dict[str, list[Episode]]]) -> str:
     w = csv.writer(buf, lineterminator="\n")
     first = next(e for res in results.values() for eps in res.values() for e in eps)
     cond_keys = list(first.conditions)
-    w.writerow(["tier", "policy", "seed", *cond_keys, "success", "fell", "steps", "time_to_stable_s", "force_rms_n", "slip_mm", "peak_tendon_force_n", "range_ticks", "scaled_ticks"])
+    w.writerow(
+        [
+            "tier",
+            "policy",
+            "seed",
+            *cond_keys,
+            "success",
+            "fell",
+            "steps",
+            "time_to_stable_s",
+            "force_rms_n",
+            "slip_mm",
+            "peak_tendon_force_n",
+            "range_ticks",
+            "scaled_ticks",
+        ]
+    )
     for tier, res in results.items():
         for name, eps in res.items():
             for e in eps:
-                w.writerow([tier, name, e.seed, *(_fmt(e.conditions[k]) for k in cond_keys), _fmt(e.success), _fmt(e.fell), len(e.force),
-                            _fmt(time_to_stable(e)), _fmt(force_rms(e)), _fmt(1e3 * e.slip_m), _fmt(e.peak_tendon_force_n), e.range_ticks, e.scaled_ticks])
+                w.writerow(
+                    [
+                        tier,
+                        name,
+                        e.seed,
+                        *(_fmt(e.conditions[k]) for k in cond_keys),
+                        _fmt(e.success),
+                        _fmt(e.fell),
+                        len(e.force),
+                        _fmt(time_to_stable(e)),
+                        _fmt(force_rms(e)),
+                        _fmt(1e3 * e.slip_m),
+                        _fmt(e.peak_tendon_force_n),
+                        e.range_ticks,
+                        e.scaled_ticks,
+                    ]
+                )
     return buf.getvalue()
 
 
@@ -392,7 +461,7 @@ def plots(results: dict[str, dict[str, list[Episode]]], out: Path) -> None:
                     ax.plot(xs, rates, marker="o", label=name)
             ax.set(xlabel=label, ylim=(-0.03, 1.03), title=tier)
             ax.grid(alpha=0.3)
-        for ax in axes.flat[len(panels):]:
+        for ax in axes.flat[len(panels) :]:
             ax.axis("off")
         axes[0][0].set_ylabel("success rate")
         axes[0][0].legend(fontsize=7)
@@ -464,7 +533,11 @@ def summary(rows: dict[str, dict[str, dict[str, float]]]) -> list[str]:
     names = list(next(iter(rows.values())))
     lines = ["| tier | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
     for tier, res in rows.items():
-        lines.append(f"| `{tier}` | " + " | ".join(f"{m['success']:.3f} ({m['ci_lo']:.3f}–{m['ci_hi']:.3f})" for m in res.values()) + " |")
+        lines.append(
+            f"| `{tier}` | "
+            + " | ".join(f"{m['success']:.3f} ({m['ci_lo']:.3f}–{m['ci_hi']:.3f})" for m in res.values())
+            + " |"
+        )
     return lines
 
 
@@ -480,8 +553,12 @@ def separations(rows: dict[str, dict[str, dict[str, float]]]) -> list[str]:
     lines = []
     for tier, res in rows.items():
         names = [n for n in res if n != "random"]
-        pairs = [(a, b) if res[a]["success"] > res[b]["success"] else (b, a)
-                 for k, a in enumerate(names) for b in names[k + 1:] if disjoint(res[a]["ci_lo"], res[a]["ci_hi"], res[b]["ci_lo"], res[b]["ci_hi"])]
+        pairs = [
+            (a, b) if res[a]["success"] > res[b]["success"] else (b, a)
+            for k, a in enumerate(names)
+            for b in names[k + 1 :]
+            if disjoint(res[a]["ci_lo"], res[a]["ci_hi"], res[b]["ci_lo"], res[b]["ci_hi"])
+        ]
         if pairs:
             lines.append(f"- `{tier}`: " + "; ".join(f"{a} > {b}" for a, b in pairs))
     return lines or ["- none: on every tier the grasps' intervals overlap"]
@@ -489,17 +566,32 @@ def separations(rows: dict[str, dict[str, dict[str, float]]]) -> list[str]:
 
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--policy", action="append", required=True, help="'scripted', 'random' or a training output directory")
+    p.add_argument(
+        "--policy", action="append", required=True, help="'scripted', 'random' or a training output directory"
+    )
     p.add_argument("--tier", action="append", choices=list(TIERS), help="a tier to run (repeatable; default: all)")
     p.add_argument("--episodes", type=int, default=200, help="episodes per policy and tier (default 200)")
     p.add_argument("--seed", type=int, default=900_000, help="first episode seed (default 900000)")
     p.add_argument("--n-envs", type=int, default=8, help="native vector envs per policy (results do not depend on it)")
     p.add_argument("--out", type=Path, default=Path("results"))
     p.add_argument("--no-random", action="store_true", help="leave out the random policy (the floor)")
-    p.add_argument("--no-media", action="store_true", help="write only benchmark.md and episodes.csv (no plots, no GIFs)")
-    p.add_argument("--ray", nargs="?", const="", default=None, metavar="auto|ADDRESS",
-                   help="run the episodes as Ray tasks: alone, on Ray started here; 'auto', on this machine's cluster; HOST:PORT, on that cluster's head")
-    p.add_argument("--shard-size", type=int, default=25, help="episodes per Ray task (default 25; the report does not depend on it)")
+    p.add_argument(
+        "--no-media", action="store_true", help="write only benchmark.md and episodes.csv (no plots, no GIFs)"
+    )
+    p.add_argument(
+        "--ray",
+        nargs="?",
+        const="",
+        default=None,
+        metavar="auto|ADDRESS",
+        help="run the episodes as Ray tasks: alone, on Ray started here; 'auto', on this machine's cluster; HOST:PORT, on that cluster's head",
+    )
+    p.add_argument(
+        "--shard-size",
+        type=int,
+        default=25,
+        help="episodes per Ray task (default 25; the report does not depend on it)",
+    )
     a = p.parse_args(argv)
     if a.episodes < 1:
         p.error("--episodes must be at least 1")
@@ -537,23 +629,37 @@ def main(argv: list[str] | None = None) -> None:
     tier_flags = "" if a.tier is None else " " + " ".join(f"--tier {t}" for t in tiers)
     command = f"python training/benchmark.py {' '.join('--policy ' + s for s in a.policy)} --episodes {a.episodes} --seed {a.seed}{tier_flags}"
     lines = [
-        "# Pinch-v1 benchmark: graded tiers", "",
+        "# Pinch-v1 benchmark: graded tiers",
+        "",
         f"Generated by `{command}`. Every policy runs the same {a.episodes} episodes on every tier (seeds {seeds[0]}–{seeds[-1]}, "
         "disjoint from the training seeds 0… and the evaluation seeds 100000…). Success: the object held (slip < 5 mm) with the "
         "grip force within ±20 % of the target the observation shows over the last second of the 5 s episode. "
         "The tiers and their ranges: the README's tier table (`tendon_env.envs.pinch.tier_table()`). "
-        "Every episode's drawn conditions and results: [`episodes.csv`](episodes.csv).", "",
-        "## Success by tier (95 % Wilson interval)", "",
-        *summary(rows), "",
-        "Tiers that separate two grasps (disjoint 95 % intervals):", "",
-        *separations(rows), "",
+        "Every episode's drawn conditions and results: [`episodes.csv`](episodes.csv).",
+        "",
+        "## Success by tier (95 % Wilson interval)",
+        "",
+        *summary(rows),
+        "",
+        "Tiers that separate two grasps (disjoint 95 % intervals):",
+        "",
+        *separations(rows),
+        "",
     ]
     if not a.no_media:
-        lines += ["![success against each varied condition](success_vs_conditions.png)", "", "![traces](traces.png)", ""]
+        lines += [
+            "![success against each varied condition](success_vs_conditions.png)",
+            "",
+            "![traces](traces.png)",
+            "",
+        ]
     for tier in tiers:
         lines += [f"## `{tier}` — {TIERS[tier]} (`{TIER_IDS[tier]}`)", "", *table(rows[tier]), ""]
         if not a.no_media:
-            lines += [f"![one episode per policy, {tier}, seed {seeds[0]}: {', '.join(pol.name for pol in policies)}](pinch_{tier}.gif)", ""]
+            lines += [
+                f"![one episode per policy, {tier}, seed {seeds[0]}: {', '.join(pol.name for pol in policies)}](pinch_{tier}.gif)",
+                "",
+            ]
     (a.out / "benchmark.md").write_text("\n".join(lines))
     print("\n".join(lines))
 

@@ -27,7 +27,14 @@ def separation_probability(p_a: float, p_b: float, n: int) -> float:
 
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--success", type=float, nargs=2, required=True, metavar=("P_A", "P_B"), help="the two policies' true success rates")
+    p.add_argument(
+        "--success",
+        type=float,
+        nargs=2,
+        required=True,
+        metavar=("P_A", "P_B"),
+        help="the two policies' true success rates",
+    )
     p.add_argument("--episodes", type=int, nargs="+", default=[200, 400], help="episodes per policy (default 200 400)")
     a = p.parse_args(argv)
     if not all(0.0 <= s <= 1.0 for s in a.success):

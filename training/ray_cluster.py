@@ -37,7 +37,9 @@ def _check_reachable(address: str) -> None:
     passes a plain TCP check."""
     host, sep, port = address.rpartition(":")
     if not sep or not port.isdigit() or not host:
-        raise RayConnectError(f"--address {address!r}: expected 'auto' or HOST:PORT of a Ray head node (the GCS port, 6379 by default)")
+        raise RayConnectError(
+            f"--address {address!r}: expected 'auto' or HOST:PORT of a Ray head node (the GCS port, 6379 by default)"
+        )
     hint = "start one with `ray start --head` or give the address `ray start --head` printed"
     try:
         with socket.create_connection((host, int(port)), timeout=CONNECT_TIMEOUT_S):
@@ -52,7 +54,9 @@ def _check_reachable(address: str) -> None:
     except AuthenticationError:
         raise
     except Exception as e:  # RpcError and kin: something answers, but not a Ray GCS
-        raise RayConnectError(f"--address {address}: no Ray head node answers there ({type(e).__name__}: {e}); {hint}") from None
+        raise RayConnectError(
+            f"--address {address}: no Ray head node answers there ({type(e).__name__}: {e}); {hint}"
+        ) from None
 
 
 def connect(address: str | None, **init_kwargs: Any) -> Any:
@@ -68,7 +72,9 @@ def connect(address: str | None, **init_kwargs: Any) -> Any:
     kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False} | init_kwargs
     try:
         if address is None:
-            ray.init(address="local", num_cpus=kwargs.pop("num_cpus", os.cpu_count()), **kwargs)  # a new instance, never a running one
+            ray.init(
+                address="local", num_cpus=kwargs.pop("num_cpus", os.cpu_count()), **kwargs
+            )  # a new instance, never a running one
         else:
             kwargs.pop("num_cpus", None)
             kwargs.pop("include_dashboard", None)
@@ -106,7 +112,9 @@ def _free_port() -> int:
 
 
 def _wait_nodes(env: dict[str, str], address: str, n: int, timeout_s: float) -> None:
-    probe = f"import ray; ray.init(address={address!r}, log_to_driver=False); print(sum(x['Alive'] for x in ray.nodes()))"
+    probe = (
+        f"import ray; ray.init(address={address!r}, log_to_driver=False); print(sum(x['Alive'] for x in ray.nodes()))"
+    )
     deadline, last = time.time() + timeout_s, ""
     while time.time() < deadline:
         r = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True, timeout=60)
@@ -118,7 +126,9 @@ def _wait_nodes(env: dict[str, str], address: str, n: int, timeout_s: float) -> 
 
 
 @contextmanager
-def local_cluster(nodes: int = 2, cpus_per_node: int = 1, log_dir: Path | None = None, timeout_s: float = 90) -> Iterator[LocalCluster]:
+def local_cluster(
+    nodes: int = 2, cpus_per_node: int = 1, log_dir: Path | None = None, timeout_s: float = 90
+) -> Iterator[LocalCluster]:
     """``ray start --head`` and ``nodes - 1`` ``ray start --address`` worker nodes on 127.0.0.1,
     ``cpus_per_node`` CPUs each, a fresh auth token, usage stats off; every node is stopped on
     exit, also on an error (``ray start --block`` stops its node's processes on SIGTERM; a node
@@ -134,7 +144,11 @@ def local_cluster(nodes: int = 2, cpus_per_node: int = 1, log_dir: Path | None =
     def start(name: str, args: list[str]) -> None:
         cmd = [ray_bin, "start", *args, *common]
         if log_dir is None:
-            procs.append(subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, start_new_session=True))
+            procs.append(
+                subprocess.Popen(
+                    cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, start_new_session=True
+                )
+            )
             return
         with open(log_dir / f"{name}.log", "w") as log:  # the child keeps its own descriptor
             procs.append(subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True))

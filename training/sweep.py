@@ -57,12 +57,17 @@ def space(node: Any, path: str = "search_space") -> Any:
     if not isinstance(node, dict) or not node:
         raise SystemExit(f"{path}: expected a mapping, got {node!r}")
     if is_sampler(node):
-        (kind, arg), = node.items()
+        ((kind, arg),) = node.items()
         if kind in ("choice", "grid"):
             if not isinstance(arg, list) or not arg:
                 raise SystemExit(f"{path}.{kind}: expected a non-empty list, got {arg!r}")
             return tune.choice(arg) if kind == "choice" else tune.grid_search(arg)
-        if not (isinstance(arg, list) and len(arg) == 2 and all(isinstance(x, (int, float)) for x in arg) and arg[0] < arg[1]):
+        if not (
+            isinstance(arg, list)
+            and len(arg) == 2
+            and all(isinstance(x, (int, float)) for x in arg)
+            and arg[0] < arg[1]
+        ):
             raise SystemExit(f"{path}.{kind}: expected [lo, hi] with lo < hi, got {arg!r}")
         return getattr(tune, kind)(*arg)
     return {k: space(v, f"{path}.{k}") for k, v in node.items()}
@@ -108,7 +113,14 @@ def trainable(params: dict[str, Any]) -> None:
     out = Path(tune.get_context().get_trial_dir()) / "run"
 
     def report(timesteps: int, success: float, mean_return: float) -> None:
-        tune.report({"timesteps": timesteps, "success_rate": success, "mean_return": mean_return, "score": train.score(success, mean_return)})
+        tune.report(
+            {
+                "timesteps": timesteps,
+                "success_rate": success,
+                "mean_return": mean_return,
+                "score": train.score(success, mean_return),
+            }
+        )
 
     train.train(cfg, out, report=report, progress_bar=False)
 
@@ -118,16 +130,29 @@ def table(results: Any, trial_keys: list[str]) -> list[dict[str, Any]]:
     for r in results:
         hist = r.metrics_dataframe
         got = hist is not None and len(hist) > 0
-        rows.append({
-            "trial": (r.metrics or {}).get("trial_id", Path(r.path).name),
-            **{k: leaves(r.config["trial"]).get(k) for k in trial_keys},
-            "timesteps": int(hist["timesteps"].iloc[-1]) if got else 0,
-            "success_rate": float(hist["success_rate"].iloc[-1]) if got else float("nan"),
-            "best_success_rate": float(hist["success_rate"].max()) if got else float("nan"),
-            "best_score": float(hist["score"].max()) if got else float("nan"),
-            "status": "error" if r.error else ("stopped by ASHA" if got and int(hist["timesteps"].iloc[-1]) < r.config["base"]["total_timesteps"] else "finished"),
-        })
-    return sorted(rows, key=lambda row: -row["best_success_rate"] if row["best_success_rate"] == row["best_success_rate"] else float("inf"))
+        rows.append(
+            {
+                "trial": (r.metrics or {}).get("trial_id", Path(r.path).name),
+                **{k: leaves(r.config["trial"]).get(k) for k in trial_keys},
+                "timesteps": int(hist["timesteps"].iloc[-1]) if got else 0,
+                "success_rate": float(hist["success_rate"].iloc[-1]) if got else float("nan"),
+                "best_success_rate": float(hist["success_rate"].max()) if got else float("nan"),
+                "best_score": float(hist["score"].max()) if got else float("nan"),
+                "status": "error"
+                if r.error
+                else (
+                    "stopped by ASHA"
+                    if got and int(hist["timesteps"].iloc[-1]) < r.config["base"]["total_timesteps"]
+                    else "finished"
+                ),
+            }
+        )
+    return sorted(
+        rows,
+        key=lambda row: -row["best_success_rate"]
+        if row["best_success_rate"] == row["best_success_rate"]
+        else float("inf"),
+    )
 
 
 def write_tables(rows: list[dict[str, Any]], out: Path) -> None:
@@ -140,7 +165,9 @@ def write_tables(rows: list[dict[str, Any]], out: Path) -> None:
     def cell(v: Any) -> str:
         return f"{v:.4g}" if isinstance(v, float) else str(v)
 
-    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)] + ["| " + " | ".join(cell(r[c]) for c in cols) + " |" for r in rows]
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)] + [
+        "| " + " | ".join(cell(r[c]) for c in cols) + " |" for r in rows
+    ]
     (out / "trials.md").write_text("\n".join(lines) + "\n")
 
 
@@ -148,7 +175,9 @@ def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("config", type=Path)
     p.add_argument("--out", type=Path, required=True)
-    p.add_argument("--address", default=None, help="Ray cluster: 'auto' or HOST:PORT (default: start Ray in this process)")
+    p.add_argument(
+        "--address", default=None, help="Ray cluster: 'auto' or HOST:PORT (default: start Ray in this process)"
+    )
     a = p.parse_args(argv)
     sweep, base = load(a.config)
     param_space = {"base": base, "trial": space(sweep["search_space"])}
@@ -164,11 +193,17 @@ def main(argv: list[str] | None = None) -> None:
         tune.with_resources(trainable, {"cpu": sweep.get("cpus_per_trial", 1)}),
         param_space=param_space,
         tune_config=tune.TuneConfig(
-            metric="success_rate", mode="max", num_samples=sweep.get("num_samples", 4),
+            metric="success_rate",
+            mode="max",
+            num_samples=sweep.get("num_samples", 4),
             max_concurrent_trials=sweep.get("max_concurrent_trials"),
             search_alg=BasicVariantGenerator(random_state=sweep.get("seed", 0)),
-            scheduler=ASHAScheduler(time_attr="timesteps", max_t=base["total_timesteps"], grace_period=asha.get("grace_period_steps", base["eval"]["every_steps"]),
-                                    reduction_factor=asha.get("reduction_factor", 2)),
+            scheduler=ASHAScheduler(
+                time_attr="timesteps",
+                max_t=base["total_timesteps"],
+                grace_period=asha.get("grace_period_steps", base["eval"]["every_steps"]),
+                reduction_factor=asha.get("reduction_factor", 2),
+            ),
         ),
         run_config=tune.RunConfig(storage_path=str((a.out / "tune").resolve()), name="sweep", verbose=1),
     )
@@ -179,7 +214,10 @@ def main(argv: list[str] | None = None) -> None:
     if best.config is None or best.metrics is None:
         raise SystemExit(f"no trial reported an evaluation; see {a.out / 'tune'}")
     cfg = merge(best.config["base"], best.config["trial"])
-    (a.out / "best_config.yaml").write_text(f"# best trial of {a.config} (success rate {best.metrics['success_rate']:.4f})\n" + yaml.safe_dump(cfg, sort_keys=False))
+    (a.out / "best_config.yaml").write_text(
+        f"# best trial of {a.config} (success rate {best.metrics['success_rate']:.4f})\n"
+        + yaml.safe_dump(cfg, sort_keys=False)
+    )
     print((a.out / "trials.md").read_text())
     print(f"best config: {a.out / 'best_config.yaml'}")
 

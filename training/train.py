@@ -40,7 +40,20 @@ from tendon_env.residual import CONFIG_KEYS as RESIDUAL_KEYS, Residual, Residual
 from tendon_env.sb3 import TendonVecEnv
 
 ALGOS = {"ppo": PPO, "sac": SAC}
-KEYS = {"algo", "seed", "n_envs", "num_threads", "total_timesteps", "env_kwargs", "normalize", "hyperparams", "eval", "checkpoint_every_steps", "torch_threads", "residual"}
+KEYS = {
+    "algo",
+    "seed",
+    "n_envs",
+    "num_threads",
+    "total_timesteps",
+    "env_kwargs",
+    "normalize",
+    "hyperparams",
+    "eval",
+    "checkpoint_every_steps",
+    "torch_threads",
+    "residual",
+}
 
 
 Report = Callable[[int, float, float], None]
@@ -111,10 +124,26 @@ def evaluate(model: Any, env: VecNormalize, episodes: int, seed: int) -> tuple[f
 class FixedSeedEval(BaseCallback):
     """Evaluates on the same seed set every ``every`` steps; saves the best model; logs eval.csv."""
 
-    def __init__(self, eval_env: VecNormalize, out: Path, every: int, episodes: int, seed: int, start_time: float, best: float = -np.inf,
-                 report: Report | None = None) -> None:
+    def __init__(
+        self,
+        eval_env: VecNormalize,
+        out: Path,
+        every: int,
+        episodes: int,
+        seed: int,
+        start_time: float,
+        best: float = -np.inf,
+        report: Report | None = None,
+    ) -> None:
         super().__init__()
-        self.eval_env, self.out, self.every, self.episodes, self.seed, self.report = eval_env, out, every, episodes, seed, report
+        self.eval_env, self.out, self.every, self.episodes, self.seed, self.report = (
+            eval_env,
+            out,
+            every,
+            episodes,
+            seed,
+            report,
+        )
         self.next_at, self.best, self.start_time = every, best, start_time
 
     def _on_training_start(self) -> None:
@@ -196,7 +225,9 @@ def resume_eval_log(out: Path, timesteps: int) -> tuple[float, float]:
     return wall, max((score(float(r["success_rate"]), float(r["mean_return"])) for r in rows), default=-np.inf)
 
 
-def train(cfg: dict[str, Any], out: Path, resume: bool = False, report: Report | None = None, progress_bar: bool = True) -> Any:
+def train(
+    cfg: dict[str, Any], out: Path, resume: bool = False, report: Report | None = None, progress_bar: bool = True
+) -> Any:
     """Trains ``cfg`` (a loaded config) into ``out`` (see the module docstring) and returns the
     model. ``report(timesteps, success_rate, mean_return)`` is called after every evaluation
     (``training/sweep.py`` passes Ray Tune's)."""
@@ -216,23 +247,60 @@ def train(cfg: dict[str, Any], out: Path, resume: bool = False, report: Report |
     else:
         env = VecNormalize(env, **norm)
         env.seed(cfg["seed"])
-        model = algo("MlpPolicy", env, seed=cfg["seed"], device="cpu", tensorboard_log=str(out / "tb"), verbose=0, **cfg.get("hyperparams", {}))
+        model = algo(
+            "MlpPolicy",
+            env,
+            seed=cfg["seed"],
+            device="cpu",
+            tensorboard_log=str(out / "tb"),
+            verbose=0,
+            **cfg.get("hyperparams", {}),
+        )
     ev = cfg.get("eval", {})
-    eval_env = VecNormalize(make_env(cfg, min(16, ev.get("episodes", 32)), deploy=True), training=False, norm_reward=False, clip_obs=norm.get("clip_obs", 10.0))
+    eval_env = VecNormalize(
+        make_env(cfg, min(16, ev.get("episodes", 32)), deploy=True),
+        training=False,
+        norm_reward=False,
+        clip_obs=norm.get("clip_obs", 10.0),
+    )
     # On resume, keep the evaluations up to the checkpoint; the wall time continues from the last one.
     wall0, best = resume_eval_log(out, model.num_timesteps) if resume else (0.0, -np.inf)
     start = time.time() - wall0
-    callbacks = CallbackList([
-        FixedSeedEval(eval_env, out, ev.get("every_steps", 100_000), ev.get("episodes", 32), ev.get("seed", 100_000), start, best, report),
-        CheckpointCallback(save_freq=max(1, cfg.get("checkpoint_every_steps", 200_000) // cfg["n_envs"]), save_path=str(out / "checkpoints"), name_prefix="model", save_vecnormalize=True),
-    ])
+    callbacks = CallbackList(
+        [
+            FixedSeedEval(
+                eval_env,
+                out,
+                ev.get("every_steps", 100_000),
+                ev.get("episodes", 32),
+                ev.get("seed", 100_000),
+                start,
+                best,
+                report,
+            ),
+            CheckpointCallback(
+                save_freq=max(1, cfg.get("checkpoint_every_steps", 200_000) // cfg["n_envs"]),
+                save_path=str(out / "checkpoints"),
+                name_prefix="model",
+                save_vecnormalize=True,
+            ),
+        ]
+    )
     remaining = max(0, cfg["total_timesteps"] - model.num_timesteps)
-    model.learn(total_timesteps=remaining, callback=callbacks, progress_bar=progress_bar, reset_num_timesteps=not resume, tb_log_name=cfg["algo"])
+    model.learn(
+        total_timesteps=remaining,
+        callback=callbacks,
+        progress_bar=progress_bar,
+        reset_num_timesteps=not resume,
+        tb_log_name=cfg["algo"],
+    )
     wall = time.time() - start
     model.save(out / "model.zip")
     env.save(str(out / "vecnormalize.pkl"))
     plot_curve(out)
-    print(f"trained {model.num_timesteps} steps in {wall:.0f} s ({model.num_timesteps / max(wall, 1e-9):.0f} steps/s); outputs in {out}")
+    print(
+        f"trained {model.num_timesteps} steps in {wall:.0f} s ({model.num_timesteps / max(wall, 1e-9):.0f} steps/s); outputs in {out}"
+    )
     if not (out / "best").exists():
         shutil.copytree(out, out / "best", ignore=shutil.ignore_patterns("best", "checkpoints", "tb"))
     return model

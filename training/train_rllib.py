@@ -38,8 +38,20 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from ray_cluster import connect  # noqa: E402
 from train import evaluate, log_eval, plot_curve, resume_eval_log, score  # noqa: E402
 
-KEYS = {"seed", "num_env_runners", "num_envs_per_env_runner", "num_threads", "total_timesteps", "env_kwargs", "observation_filter", "training",
-        "model", "eval", "checkpoint_every_iterations", "torch_threads"}
+KEYS = {
+    "seed",
+    "num_env_runners",
+    "num_envs_per_env_runner",
+    "num_threads",
+    "total_timesteps",
+    "env_kwargs",
+    "observation_filter",
+    "training",
+    "model",
+    "eval",
+    "checkpoint_every_iterations",
+    "torch_threads",
+}
 
 
 def load_config(path: Path) -> dict[str, Any]:
@@ -101,8 +113,12 @@ def evaluate_export(cfg: dict[str, Any], policy_dir: Path) -> tuple[float, float
     from train import make_env
 
     ev = cfg.get("eval", {})
-    env = VecNormalize(make_env({"num_threads": 1, "env_kwargs": cfg.get("env_kwargs", {})}, min(16, ev.get("episodes", 32))),
-                       training=False, norm_obs=False, norm_reward=False)
+    env = VecNormalize(
+        make_env({"num_threads": 1, "env_kwargs": cfg.get("env_kwargs", {})}, min(16, ev.get("episodes", 32))),
+        training=False,
+        norm_obs=False,
+        norm_reward=False,
+    )
     try:
         return evaluate(RLlibPolicy(policy_dir), env, ev.get("episodes", 32), ev.get("seed", 100_000))
     finally:
@@ -166,7 +182,9 @@ def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("config", type=Path)
     p.add_argument("--out", type=Path, required=True)
-    p.add_argument("--address", default=None, help="Ray cluster: 'auto' or HOST:PORT (default: start Ray in this process)")
+    p.add_argument(
+        "--address", default=None, help="Ray cluster: 'auto' or HOST:PORT (default: start Ray in this process)"
+    )
     p.add_argument("--resume", action="store_true", help="continue from the newest checkpoint in --out")
     p.add_argument("--total-timesteps", type=int, default=None, help="override the config's total")
     a = p.parse_args(argv)

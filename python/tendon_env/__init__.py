@@ -43,7 +43,13 @@ def _register() -> None:
             gym.register(id=name, entry_point=entry, vector_entry_point=vector, max_episode_steps=steps)
     for tier, name in TIER_IDS.items():
         if name not in gym.registry:
-            gym.register(id=name, entry_point="tendon_env.envs:PinchEnv", vector_entry_point="tendon_env.vector:PinchVectorEnv", max_episode_steps=250, kwargs={"tier": tier})
+            gym.register(
+                id=name,
+                entry_point="tendon_env.envs:PinchEnv",
+                vector_entry_point="tendon_env.vector:PinchVectorEnv",
+                max_episode_steps=250,
+                kwargs={"tier": tier},
+            )
 
 
 _register()

@@ -9,7 +9,32 @@ from typing_extensions import Self, final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["CARTESIAN_LAWS", "JOINT_LAWS", "PLANTS", "Pinch", "PinchVector", "Sim", "Snapshot", "__version__", "cartesian_law", "combined_force_28", "distribute", "forward_kinematics", "generic_21", "jacobian", "jacobian_pinv", "joint_law", "position_17", "pinch_tier_overrides", "pinch_tiers", "pretension", "readout_layout", "routing_matrix", "step_fields", "tendon_forces_9"]
+__all__ = [
+    "CARTESIAN_LAWS",
+    "JOINT_LAWS",
+    "PLANTS",
+    "Pinch",
+    "PinchVector",
+    "Sim",
+    "Snapshot",
+    "__version__",
+    "cartesian_law",
+    "combined_force_28",
+    "distribute",
+    "forward_kinematics",
+    "generic_21",
+    "jacobian",
+    "jacobian_pinv",
+    "joint_law",
+    "position_17",
+    "pinch_tier_overrides",
+    "pinch_tiers",
+    "pretension",
+    "readout_layout",
+    "routing_matrix",
+    "step_fields",
+    "tendon_forces_9",
+]
 
 __version__: Final[str]
 JOINT_LAWS: Final[list[str]]
@@ -38,7 +63,14 @@ class Sim:
         ConfigError: invalid parameters or names.
     """
 
-    def __new__(cls, params_json: str = "{}", randomization_json: str = "{}", law_kind: str = "cartesian", law: str = "generic", plant: str = "rapier") -> Self: ...
+    def __new__(
+        cls,
+        params_json: str = "{}",
+        randomization_json: str = "{}",
+        law_kind: str = "cartesian",
+        law: str = "generic",
+        plant: str = "rapier",
+    ) -> Self: ...
     @property
     def tendons(self) -> int:
         """Number of tendons m."""
@@ -112,7 +144,16 @@ def distribute(tau_c: _F64, params_json: str = "{}") -> tuple[_F64, bool]: ...
 def joint_law(law: str, tau_d: _F64, tau_dq: _F64, tau: _F64, params_json: str = "{}") -> _F64: ...
 def position_17(tau_d: _F64, tau_dq: _F64, params_json: str = "{}") -> _F64: ...
 def generic_21(tau_d: _F64, tau_dq: _F64, params_json: str = "{}") -> _F64: ...
-def cartesian_law(law: str, q: _F64, f_d: _F64, f_dx: _F64, f: _F64 | None = None, tau: _F64 | None = None, q_d: _F64 | None = None, params_json: str = "{}") -> _F64: ...
+def cartesian_law(
+    law: str,
+    q: _F64,
+    f_d: _F64,
+    f_dx: _F64,
+    f: _F64 | None = None,
+    tau: _F64 | None = None,
+    q_d: _F64 | None = None,
+    params_json: str = "{}",
+) -> _F64: ...
 def combined_force_28(q: _F64, f_d: _F64, f_dx: _F64, params_json: str = "{}") -> _F64: ...
 
 _F32 = npt.NDArray[np.float32]
@@ -172,7 +213,9 @@ class Pinch:
         """The simulation's flat readouts (``readout_layout(tendons)``)."""
     def targets_of(self, action: Any) -> _F64:
         """The Cartesian targets x_d [m], ẋ_d [m/s], f_d [N] (9 values) of an action."""
-    def action_of(self, x_d: tuple[float, float, float] | list[float], f_d: tuple[float, float, float] | list[float]) -> _F64:
+    def action_of(
+        self, x_d: tuple[float, float, float] | list[float], f_d: tuple[float, float, float] | list[float]
+    ) -> _F64:
         """The action whose targets are x_d [m] and f_d [N], clipped into [-1, 1]."""
     def episode(self) -> dict[str, Any]:
         """The current episode (``sim``: the scene's episode, ``target_force_n``)."""
@@ -198,7 +241,15 @@ class PinchVector:
         config, sim_params: as for ``Pinch``.
     """
 
-    def __new__(cls, num_envs: int, num_threads: int = 0, autoreset_mode: str = "next_step", max_episode_steps: int = 250, config: dict[str, Any] | None = None, sim_params: dict[str, Any] | None = None) -> Self: ...
+    def __new__(
+        cls,
+        num_envs: int,
+        num_threads: int = 0,
+        autoreset_mode: str = "next_step",
+        max_episode_steps: int = 250,
+        config: dict[str, Any] | None = None,
+        sim_params: dict[str, Any] | None = None,
+    ) -> Self: ...
     @property
     def num_envs(self) -> int: ...
     @property
@@ -223,7 +274,18 @@ class PinchVector:
         stream), writing the observations into ``obs`` (N × obs_len)."""
     def reset_env(self, i: int, seed: int | None, options: dict[str, Any] | None, obs: _F32) -> None:
         """Resets env i alone, writing its observation into ``obs`` (obs_len)."""
-    def step(self, actions: _F64, obs: _F32, rewards: _F64, terminated: _Bools, truncated: _Bools, infos: _F64, stepped: _Bools, reset: _Bools, final_obs: _F32) -> list[tuple[int, Exception]]:
+    def step(
+        self,
+        actions: _F64,
+        obs: _F32,
+        rewards: _F64,
+        terminated: _Bools,
+        truncated: _Bools,
+        infos: _F64,
+        stepped: _Bools,
+        reset: _Bools,
+        final_obs: _F32,
+    ) -> list[tuple[int, Exception]]:
         """Steps every env (actions N × 6), autoresetting as the mode says, writing the
         caller-owned buffers in place; returns (index, SimulationError) of envs that diverged."""
     def reset_info(self, i: int) -> dict[str, Any]:

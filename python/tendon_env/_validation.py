@@ -26,9 +26,13 @@ def check_choice(field: str, value: Any, choices: Iterable[str]) -> str:
     return value
 
 
-def check_number(field: str, value: Any, *, lo: float | None = None, hi: float | None = None, integer: bool = False) -> float:
+def check_number(
+    field: str, value: Any, *, lo: float | None = None, hi: float | None = None, integer: bool = False
+) -> float:
     """A finite real number (optionally an integer) within [lo, hi]; ConfigError otherwise."""
-    ok_type = isinstance(value, (int, np.integer)) if integer else isinstance(value, (int, float, np.integer, np.floating))
+    ok_type = (
+        isinstance(value, (int, np.integer)) if integer else isinstance(value, (int, float, np.integer, np.floating))
+    )
     if isinstance(value, bool) or not ok_type or not np.isfinite(value):
         kind = "an integer" if integer else "a finite number"
         raise ConfigError(f"{field}={value!r} must be {kind}", field=field, value=repr(value))

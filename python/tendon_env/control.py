@@ -74,12 +74,24 @@ def generic_21(tau_d: Any, tau_dq: Any, params: dict[str, Any] | None = None) ->
     return _core.generic_21(_a(tau_d, "tau_d"), _a(tau_dq, "tau_dq"), _p(params))
 
 
-def joint_law(law: str, tau_d: Any, tau_dq: Any, tau: Any = (0, 0, 0, 0), params: dict[str, Any] | None = None) -> np.ndarray:
+def joint_law(
+    law: str, tau_d: Any, tau_dq: Any, tau: Any = (0, 0, 0, 0), params: dict[str, Any] | None = None
+) -> np.ndarray:
     """τ_c of a joint law by name (`JOINT_LAWS`), for (9) [N·m]; ``tau`` is the measured torque."""
     return _core.joint_law(law, _a(tau_d, "tau_d"), _a(tau_dq, "tau_dq"), _a(tau, "tau"), _p(params))
 
 
-def cartesian_law(law: str, q: Any, f_d: Any, f_dx: Any, *, f: Any = None, tau: Any = None, q_d: Any = None, params: dict[str, Any] | None = None) -> np.ndarray:
+def cartesian_law(
+    law: str,
+    q: Any,
+    f_d: Any,
+    f_dx: Any,
+    *,
+    f: Any = None,
+    tau: Any = None,
+    q_d: Any = None,
+    params: dict[str, Any] | None = None,
+) -> np.ndarray:
     """A Cartesian law by name (`CARTESIAN_LAWS`) at posture q.
 
     Returns τ_c [N·m] for (9): ``transpose`` Jᵀ(f_d + f_dx), ``generic`` (31), ``generic_30``
@@ -87,7 +99,9 @@ def cartesian_law(law: str, q: Any, f_d: Any, f_dx: Any, *, f: Any = None, tau: 
     ``f`` and ``tau``; for ``generic_tendon`` the tendon forces of (24) with (28) plus f_t0 [N].
     """
     opt = lambda x, n: None if x is None else _a(x, n)  # noqa: E731
-    return _core.cartesian_law(law, _a(q, "q"), _a(f_d, "f_d"), _a(f_dx, "f_dx"), opt(f, "f"), opt(tau, "tau"), opt(q_d, "q_d"), _p(params))
+    return _core.cartesian_law(
+        law, _a(q, "q"), _a(f_d, "f_d"), _a(f_dx, "f_dx"), opt(f, "f"), opt(tau, "tau"), opt(q_d, "q_d"), _p(params)
+    )
 
 
 def combined_force_28(q: Any, f_d: Any, f_dx: Any, params: dict[str, Any] | None = None) -> np.ndarray:
@@ -96,6 +110,18 @@ def combined_force_28(q: Any, f_d: Any, f_dx: Any, params: dict[str, Any] | None
 
 
 __all__ = [
-    "JOINT_LAWS", "CARTESIAN_LAWS", "routing_matrix", "pretension", "forward_kinematics", "jacobian", "jacobian_pinv",
-    "tendon_forces_9", "distribute", "position_17", "generic_21", "joint_law", "cartesian_law", "combined_force_28",
+    "JOINT_LAWS",
+    "CARTESIAN_LAWS",
+    "routing_matrix",
+    "pretension",
+    "forward_kinematics",
+    "jacobian",
+    "jacobian_pinv",
+    "tendon_forces_9",
+    "distribute",
+    "position_17",
+    "generic_21",
+    "joint_law",
+    "cartesian_law",
+    "combined_force_28",
 ]

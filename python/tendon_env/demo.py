@@ -23,7 +23,13 @@ def rollout(out_dir: Path, steps: int = 150, seed: int = 0) -> dict[str, float]:
 
     RecordVideo creates ``out_dir`` (and warns when it already holds videos, which it overwrites).
     """
-    env = RecordVideo(gym.make("tendon_env/Pinch-v1", render_mode="rgb_array"), str(out_dir), name_prefix="pinch", episode_trigger=lambda e: e == 0, disable_logger=True)
+    env = RecordVideo(
+        gym.make("tendon_env/Pinch-v1", render_mode="rgb_array"),
+        str(out_dir),
+        name_prefix="pinch",
+        episode_trigger=lambda e: e == 0,
+        disable_logger=True,
+    )
     env.reset(seed=seed)
     env.action_space.seed(seed)
     totals: dict[str, float] = {}

@@ -43,21 +43,76 @@ _Q, _TAU, _X, _F = ("q1", "q2", "q3", "q4"), ("tau1", "tau2", "tau3", "tau4"), (
 # Per figure: env and plant, laws, stepped component k, tick key and columns of the actual trace,
 # desired (CSV columns, slice of the action), plot unit and scale, title.
 FIGURES: list[dict[str, Any]] = [
-    dict(fig="fig5", name="fig5_joint_position_free", env=_J, plant="paper_free", laws=("generic", "torque"), k=JOINT,
-         key="tick_q", cols=_Q, desired=(("q_d1", "q_d2", "q_d3", "q_d4"), slice(0, 4)), unit="rad", scale=1.0,
-         title="Fig. 5. Desired and actual joint angles, free space: generic (21) vs torque control (9) with τ_dq"),
-    dict(fig="fig6", name="fig6_joint_torque_contact", env=_J, plant="paper_clamped", laws=("generic", "position_contact", "position"), k=JOINT,
-         key="tick_tau", cols=_TAU, desired=(("tau_d1", "tau_d2", "tau_d3", "tau_d4"), slice(4, 8)), unit="N·m", scale=1.0,
-         title="Fig. 6. Desired and actual joint torques in contact: generic (21) vs position control"),
-    dict(fig="fig7", name="fig7_endpoint_position_free", env=_C, plant="paper_free", laws=("generic", "transpose"), k=AXIS,
-         key="tick_tip_position", cols=_X, desired=(("x_d", "y_d", "z_d"), slice(0, 3)), unit="mm", scale=1e3,
-         title="Fig. 7. Desired and actual endpoint position, free space: generic (31) vs τ_c = Jᵀf_dx"),
-    dict(fig="fig8", name="fig8_endpoint_force_contact", env=_C, plant="paper_clamped", laws=("generic", "position_contact"), k=AXIS,
-         key="tick_tip_force", cols=_F, desired=(("f_dx", "f_dy", "f_dz"), slice(3, 6)), unit="N", scale=1.0,
-         title="Fig. 8. Desired and actual endpoint force in contact: generic (31) vs position control"),
-    dict(fig="fig9", name="fig9_joint_drift_free", env=_C, plant="paper_free", laws=("generic", "transpose", "generic_nullspace"), k=None,
-         key="tick_q", cols=_Q, desired=None, unit="rad", scale=1.0,
-         title="Fig. 9. Actual joint angles, endpoint control in free space: generic (31), Jᵀf_dx, combined (32)"),
+    dict(
+        fig="fig5",
+        name="fig5_joint_position_free",
+        env=_J,
+        plant="paper_free",
+        laws=("generic", "torque"),
+        k=JOINT,
+        key="tick_q",
+        cols=_Q,
+        desired=(("q_d1", "q_d2", "q_d3", "q_d4"), slice(0, 4)),
+        unit="rad",
+        scale=1.0,
+        title="Fig. 5. Desired and actual joint angles, free space: generic (21) vs torque control (9) with τ_dq",
+    ),
+    dict(
+        fig="fig6",
+        name="fig6_joint_torque_contact",
+        env=_J,
+        plant="paper_clamped",
+        laws=("generic", "position_contact", "position"),
+        k=JOINT,
+        key="tick_tau",
+        cols=_TAU,
+        desired=(("tau_d1", "tau_d2", "tau_d3", "tau_d4"), slice(4, 8)),
+        unit="N·m",
+        scale=1.0,
+        title="Fig. 6. Desired and actual joint torques in contact: generic (21) vs position control",
+    ),
+    dict(
+        fig="fig7",
+        name="fig7_endpoint_position_free",
+        env=_C,
+        plant="paper_free",
+        laws=("generic", "transpose"),
+        k=AXIS,
+        key="tick_tip_position",
+        cols=_X,
+        desired=(("x_d", "y_d", "z_d"), slice(0, 3)),
+        unit="mm",
+        scale=1e3,
+        title="Fig. 7. Desired and actual endpoint position, free space: generic (31) vs τ_c = Jᵀf_dx",
+    ),
+    dict(
+        fig="fig8",
+        name="fig8_endpoint_force_contact",
+        env=_C,
+        plant="paper_clamped",
+        laws=("generic", "position_contact"),
+        k=AXIS,
+        key="tick_tip_force",
+        cols=_F,
+        desired=(("f_dx", "f_dy", "f_dz"), slice(3, 6)),
+        unit="N",
+        scale=1.0,
+        title="Fig. 8. Desired and actual endpoint force in contact: generic (31) vs position control",
+    ),
+    dict(
+        fig="fig9",
+        name="fig9_joint_drift_free",
+        env=_C,
+        plant="paper_free",
+        laws=("generic", "transpose", "generic_nullspace"),
+        k=None,
+        key="tick_q",
+        cols=_Q,
+        desired=None,
+        unit="rad",
+        scale=1.0,
+        title="Fig. 9. Actual joint angles, endpoint control in free space: generic (31), Jᵀf_dx, combined (32)",
+    ),
 ]
 
 
@@ -65,14 +120,18 @@ def _action(spec: dict[str, Any], rest: dict[str, np.ndarray]) -> np.ndarray:
     """The step's SI action from the rest state: [q_d, τ_d] or [x_d, f_d]."""
     if spec["env"] == _J:
         a = np.concatenate([rest["q"], np.zeros(4)])
-        a[JOINT if spec["plant"] == "paper_free" else 4 + JOINT] += Q_STEP if spec["plant"] == "paper_free" else TAU_STEP
+        a[JOINT if spec["plant"] == "paper_free" else 4 + JOINT] += (
+            Q_STEP if spec["plant"] == "paper_free" else TAU_STEP
+        )
     else:
         a = np.concatenate([rest["tip_position"], np.zeros(3)])
         a[AXIS if spec["plant"] == "paper_free" else 3 + AXIS] += X_STEP if spec["plant"] == "paper_free" else F_STEP
     return a
 
 
-def _run(spec: dict[str, Any], law: str, seconds: float, bar: Any) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+def _run(
+    spec: dict[str, Any], law: str, seconds: float, bar: Any
+) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
     """One step response: (action, t_s, concatenated tick arrays)."""
     env = gym.make(spec["env"], controller=law, plant=spec["plant"], action_scale="si", max_episode_steps=10**9)
     try:
@@ -151,7 +210,9 @@ def _plot(path: Path, spec: dict[str, Any], runs: dict[str, tuple]) -> None:
     plt.close(fig)
 
 
-def generate(out_dir: str | Path, seconds: float | None = None, *, progress: bool = True) -> dict[str, dict[str, dict[str, float]]]:
+def generate(
+    out_dir: str | Path, seconds: float | None = None, *, progress: bool = True
+) -> dict[str, dict[str, dict[str, float]]]:
     """Writes the five CSV/PNG pairs into ``out_dir`` and returns the coupling table.
 
     ``seconds`` is the duration of Figs. 5–8 (default 0.6 s); Fig. 9 lasts ``LONG_FACTOR`` times
@@ -169,7 +230,11 @@ def generate(out_dir: str | Path, seconds: float | None = None, *, progress: boo
         try:
             from tqdm import tqdm
 
-            bar = tqdm(total=sum(round(dur[s["fig"]] / 0.02) * len(s["laws"]) for s in FIGURES), unit="step", desc="paper figures")
+            bar = tqdm(
+                total=sum(round(dur[s["fig"]] / 0.02) * len(s["laws"]) for s in FIGURES),
+                unit="step",
+                desc="paper figures",
+            )
         except ImportError:
             pass
     table: dict[str, dict[str, dict[str, float]]] = {}
@@ -179,7 +244,9 @@ def generate(out_dir: str | Path, seconds: float | None = None, *, progress: boo
             _write_csv(out / f"{spec['name']}.csv", spec, runs)
             _plot(out / f"{spec['name']}.png", spec, runs)
             table[spec["fig"]] = {
-                law: {"nullspace_drift_rad": _nullspace_drift(ticks["tick_q"])} if spec["k"] is None else _coupling(ticks[spec["key"]], spec["k"], spec["cols"])
+                law: {"nullspace_drift_rad": _nullspace_drift(ticks["tick_q"])}
+                if spec["k"] is None
+                else _coupling(ticks[spec["key"]], spec["k"], spec["cols"])
                 for law, (_, _, ticks) in runs.items()
             }
     finally:
@@ -202,7 +269,12 @@ def format_table(table: dict[str, dict[str, dict[str, float]]]) -> str:
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m tendon_env.paper", description=__doc__.splitlines()[0])
     ap.add_argument("out_dir", type=Path)
-    ap.add_argument("--seconds", type=float, default=None, help=f"duration of Figs. 5–8 [s] (default {DEFAULT_SECONDS}); Fig. 9 is {LONG_FACTOR:g}× longer")
+    ap.add_argument(
+        "--seconds",
+        type=float,
+        default=None,
+        help=f"duration of Figs. 5–8 [s] (default {DEFAULT_SECONDS}); Fig. 9 is {LONG_FACTOR:g}× longer",
+    )
     args = ap.parse_args(argv)
     print(format_table(generate(args.out_dir, args.seconds)))
     print(f"wrote 5 CSV/PNG pairs to {args.out_dir}")

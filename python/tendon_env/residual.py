@@ -51,7 +51,14 @@ class Residual:
             start; 1: none); the base always reads the raw observation [1].
     """
 
-    def __init__(self, env: Any = None, scale: float | list[float] = 0.2, during: str = "all", smoothing: float = 0.0, obs_filter: float = 1.0) -> None:
+    def __init__(
+        self,
+        env: Any = None,
+        scale: float | list[float] = 0.2,
+        during: str = "all",
+        smoothing: float = 0.0,
+        obs_filter: float = 1.0,
+    ) -> None:
         if during not in ("all", "hold"):
             raise ValueError(f"residual during must be 'all' or 'hold', got {during!r}")
         if not (isinstance(smoothing, (int, float)) and 0.0 <= smoothing < 1.0):
@@ -68,7 +75,9 @@ class Residual:
         self.scale = np.broadcast_to(s, (6,)).astype(np.float32)
         self.base = ScriptedPinch(env)
 
-    def observe(self, obs: np.ndarray, state: dict[str, np.ndarray] | None, starts: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    def observe(
+        self, obs: np.ndarray, state: dict[str, np.ndarray] | None, starts: np.ndarray
+    ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Runs the base on observations (N, obs_len) (``starts``: envs whose episode began) and
         returns the agent's observations (N, obs_len + 7) and the new state."""
         base_action, state = self.base.predict(obs, state, starts)
@@ -154,7 +163,9 @@ class ResidualVecEnv(VecEnvWrapper):
     def __init__(self, venv: VecEnv, **residual: Any) -> None:
         """``residual``: :class:`Residual`'s keyword arguments (scale, during, smoothing, obs_filter)."""
         self.residual = Residual(venv, **residual)
-        super().__init__(venv, observation_space=Residual.observation_space(venv.observation_space), action_space=venv.action_space)
+        super().__init__(
+            venv, observation_space=Residual.observation_space(venv.observation_space), action_space=venv.action_space
+        )
         self._state: dict[str, np.ndarray] | None = None
 
     @property
@@ -179,7 +190,9 @@ class ResidualVecEnv(VecEnvWrapper):
         if len(done):
             # The base's view of each final observation, from a copy of the finished envs' state.
             last = np.stack([infos[i]["terminal_observation"] for i in done])
-            aug_last, _ = self.residual.observe(last, {k: v[done].copy() for k, v in self._state.items()}, np.zeros(len(done), bool))
+            aug_last, _ = self.residual.observe(
+                last, {k: v[done].copy() for k, v in self._state.items()}, np.zeros(len(done), bool)
+            )
             for row, i in enumerate(done):
                 infos[i]["terminal_observation"] = aug_last[row]
         aug, self._state = self.residual.observe(obs, self._state, dones)

@@ -98,7 +98,9 @@ class TendonVecEnv(VecEnv):
             raise ValueError("the envs of a batch share one configuration: set_attr applies to all envs (indices=None)")
         setattr(self.venv, attr_name, value)
 
-    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any) -> list[Any]:
+    def env_method(
+        self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any
+    ) -> list[Any]:
         """Calls a batch-level method once and returns its result for every requested env."""
         result = getattr(self.venv, method_name)(*method_args, **method_kwargs)
         return [result for _ in self._get_indices(indices)]

@@ -66,8 +66,24 @@ class ScriptedPinch:
         slip_boost: relative extra grip while slipping [1].
     """
 
-    def __init__(self, env: Any = None, *, sim_params: dict[str, Any] | None = None, approach_speed_m_s: float = 0.015, contact_force_n: float = 0.3, lead_m: float = 0.002,
-                 fast_speed_m_s: float = 0.04, fast_lead_m: float = 0.006, slow_zone_m: float = 0.005, debounce: int = 2, filter_alpha: float = 0.5, force_gain: float = 0.1, max_correction: float = 0.5, slip_speed_m_s: float = 0.02, slip_boost: float = 0.1) -> None:
+    def __init__(
+        self,
+        env: Any = None,
+        *,
+        sim_params: dict[str, Any] | None = None,
+        approach_speed_m_s: float = 0.015,
+        contact_force_n: float = 0.3,
+        lead_m: float = 0.002,
+        fast_speed_m_s: float = 0.04,
+        fast_lead_m: float = 0.006,
+        slow_zone_m: float = 0.005,
+        debounce: int = 2,
+        filter_alpha: float = 0.5,
+        force_gain: float = 0.1,
+        max_correction: float = 0.5,
+        slip_speed_m_s: float = 0.02,
+        slip_boost: float = 0.1,
+    ) -> None:
         from ._convert import plain
 
         self._task = _core.Pinch(plain(task_config(env)), plain(sim_params))
@@ -91,16 +107,29 @@ class ScriptedPinch:
         """Per-env state: phase (0 approach, 1 hold), the held x_d, the filtered grip force and
         object position, the steps in contact, the force correction and the force sensor's
         noise power [N²]."""
-        return {"phase": np.zeros(n, dtype=np.int64), "x_d": np.full((n, 3), np.nan), "f_n": np.full(n, np.nan), "obj": np.full((n, 3), np.nan),
-                "touch": np.zeros(n, dtype=np.int64), "correction": np.zeros(n), "noise": np.zeros(n),
-                "steps": np.zeros(n, dtype=np.int64)}
+        return {
+            "phase": np.zeros(n, dtype=np.int64),
+            "x_d": np.full((n, 3), np.nan),
+            "f_n": np.full(n, np.nan),
+            "obj": np.full((n, 3), np.nan),
+            "touch": np.zeros(n, dtype=np.int64),
+            "correction": np.zeros(n),
+            "noise": np.zeros(n),
+            "steps": np.zeros(n, dtype=np.int64),
+        }
 
     def to_action(self, x_d: np.ndarray, f_d: np.ndarray) -> np.ndarray:
         """SI targets (N, 3) → normalised actions (N, 6) by the task's inverse action map."""
         x_d, f_d = np.atleast_2d(x_d), np.atleast_2d(f_d)
         return np.array([self._task.action_of(x, f) for x, f in zip(x_d.tolist(), f_d.tolist())], dtype=np.float32)
 
-    def predict(self, obs: np.ndarray, state: dict[str, np.ndarray] | None = None, episode_start: np.ndarray | None = None, deterministic: bool = True) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    def predict(
+        self,
+        obs: np.ndarray,
+        state: dict[str, np.ndarray] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Actions for a batch (N, obs_len) or a single observation (obs_len,)."""
         single = np.ndim(obs) == 1
         o = np.atleast_2d(np.asarray(obs, dtype=np.float64))

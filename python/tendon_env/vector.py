@@ -56,9 +56,20 @@ class PinchVectorEnv(VectorEnv):
         config: the full task configuration (defaults filled in).
     """
 
-    def __init__(self, num_envs: int = 1, *, num_threads: int = 0, autoreset_mode: str | AutoresetMode = "next_step", max_episode_steps: int = 250,
-                 sim_params: dict[str, Any] | None = None, render_mode: str | None = None, render_width: int = 256, render_height: int = 256,
-                 render_num_envs: int = 1, **task_kwargs: Any) -> None:
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        num_threads: int = 0,
+        autoreset_mode: str | AutoresetMode = "next_step",
+        max_episode_steps: int = 250,
+        sim_params: dict[str, Any] | None = None,
+        render_mode: str | None = None,
+        render_width: int = 256,
+        render_height: int = 256,
+        render_num_envs: int = 1,
+        **task_kwargs: Any,
+    ) -> None:
         n = int(check_number("num_envs", num_envs, lo=1, hi=1_000_000, integer=True))
         check_number("num_threads", num_threads, lo=0, hi=1024, integer=True)
         check_number("max_episode_steps", max_episode_steps, lo=1, integer=True)
@@ -68,11 +79,15 @@ class PinchVectorEnv(VectorEnv):
         if render_mode is not None:
             check_choice("render_mode", render_mode, ("rgb_array",))
         if sim_params is not None and not isinstance(sim_params, dict):
-            raise ConfigError("sim_params must be a dict of tendon-sim parameters", field="sim_params", value=repr(sim_params))
+            raise ConfigError(
+                "sim_params must be a dict of tendon-sim parameters", field="sim_params", value=repr(sim_params)
+            )
         self.render_num_envs = int(check_number("render_num_envs", render_num_envs, lo=1, hi=n, integer=True))
         self.render_width = int(check_number("render_width", render_width, lo=1, hi=4096, integer=True))
         self.render_height = int(check_number("render_height", render_height, lo=1, hi=4096, integer=True))
-        self._venv = _core.PinchVector(n, int(num_threads), mode, int(max_episode_steps), plain(task_kwargs), plain(sim_params))
+        self._venv = _core.PinchVector(
+            n, int(num_threads), mode, int(max_episode_steps), plain(task_kwargs), plain(sim_params)
+        )
         self.num_envs = n
         self.autoreset_mode = AutoresetMode.NEXT_STEP if mode == "next_step" else AutoresetMode.SAME_STEP
         self.max_episode_steps = int(max_episode_steps)
@@ -83,7 +98,11 @@ class PinchVectorEnv(VectorEnv):
         self.single_action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
         self.observation_space = batch_space(self.single_observation_space, n)
         self.action_space = batch_space(self.single_action_space, n)
-        self.metadata = {"autoreset_mode": self.autoreset_mode, "render_modes": ["rgb_array"], "render_fps": round(1.0 / self._venv.dt_s)}
+        self.metadata = {
+            "autoreset_mode": self.autoreset_mode,
+            "render_modes": ["rgb_array"],
+            "render_fps": round(1.0 / self._venv.dt_s),
+        }
         self._info_fields = [(name, kind) for name, kind in self._venv.info_fields()]
         d, k = self._venv.obs_len, self._venv.info_len
         self._obs = np.zeros((n, d), np.float32)
@@ -112,7 +131,9 @@ class PinchVectorEnv(VectorEnv):
         return self._venv.dt_s
 
     # --- resets -------------------------------------------------------------------------------
-    def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         """Resets every env: env i with ``seed + i`` (or ``seed[i]``), the same ``options`` for all."""
         n = self.num_envs
         seeds = [None] * n if seed is None else [seed + i for i in range(n)] if isinstance(seed, int) else list(seed)
@@ -127,7 +148,9 @@ class PinchVectorEnv(VectorEnv):
             infos = self._add_info(infos, self._venv.reset_info(i), i)
         return self._obs.copy(), infos
 
-    def reset_env(self, i: int, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset_env(
+        self, i: int, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         """Resets env ``i`` alone to the episode of ``seed`` (None: the next of its stream), e.g.
         to schedule a fixed list of episodes over the envs; returns its observation and info."""
         check_number("i", i, lo=0, hi=self.num_envs - 1, integer=True)
@@ -148,8 +171,20 @@ class PinchVectorEnv(VectorEnv):
         bad = ~np.isfinite(a)
         if bad.any():
             rows, cols = np.nonzero(bad)
-            raise ValueError(f"actions have non-finite entries at (env, index) {list(zip(rows.tolist(), cols.tolist()))}")
-        errors = self._venv.step(a, self._obs, self._rewards, self._terminated, self._truncated, self._infos, self._stepped, self._reset, self._final)
+            raise ValueError(
+                f"actions have non-finite entries at (env, index) {list(zip(rows.tolist(), cols.tolist()))}"
+            )
+        errors = self._venv.step(
+            a,
+            self._obs,
+            self._rewards,
+            self._terminated,
+            self._truncated,
+            self._infos,
+            self._stepped,
+            self._reset,
+            self._final,
+        )
         obs = self._obs.copy()
         infos: dict[str, Any] = {}
         stepped, reset = self._stepped, self._reset
@@ -199,5 +234,9 @@ class PinchVectorEnv(VectorEnv):
 def make_vec(env_id: str = ENV_ID, num_envs: int = 1, **kwargs: Any) -> PinchVectorEnv:
     """The native vector env of ``env_id`` (only ``tendon_env/Pinch-v1`` has one)."""
     if env_id != ENV_ID:
-        raise ConfigError(f"no native vector env for {env_id!r}; use gymnasium.make_vec(..., vectorization_mode='sync')", field="env_id", value=repr(env_id))
+        raise ConfigError(
+            f"no native vector env for {env_id!r}; use gymnasium.make_vec(..., vectorization_mode='sync')",
+            field="env_id",
+            value=repr(env_id),
+        )
     return PinchVectorEnv(num_envs, **kwargs)

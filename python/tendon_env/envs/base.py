@@ -43,11 +43,17 @@ class FingerBaseEnv(gym.Env):
         if render_mode is not None:
             check_choice("render_mode", render_mode, self.metadata["render_modes"])
             if plant != "rapier":
-                raise ConfigError(f"render_mode={render_mode!r} needs plant='rapier' (the paper plants have no scene)", field="render_mode", value=repr(render_mode))
+                raise ConfigError(
+                    f"render_mode={render_mode!r} needs plant='rapier' (the paper plants have no scene)",
+                    field="render_mode",
+                    value=repr(render_mode),
+                )
         check_number("render_width", render_width, lo=1, hi=4096, integer=True)
         check_number("render_height", render_height, lo=1, hi=4096, integer=True)
         if sim_params is not None and not isinstance(sim_params, dict):
-            raise ConfigError("sim_params must be a dict of tendon-sim parameters", field="sim_params", value=repr(sim_params))
+            raise ConfigError(
+                "sim_params must be a dict of tendon-sim parameters", field="sim_params", value=repr(sim_params)
+            )
         self.render_mode = render_mode
         self.render_width, self.render_height = int(render_width), int(render_height)
         self._sim = _core.Sim(json.dumps(sim_params or {}), "{}", law_kind, law, plant)
@@ -89,7 +95,11 @@ class FingerBaseEnv(gym.Env):
         self._ro = self._sim.readouts()
 
     def _state_info(self) -> dict[str, np.ndarray]:
-        return {"q": self._r("q").copy(), "tip_position": self._r("tip_position").copy(), "tip_force": self._r("tip_force").copy()}
+        return {
+            "q": self._r("q").copy(),
+            "tip_position": self._r("tip_position").copy(),
+            "tip_force": self._r("tip_force").copy(),
+        }
 
     # --- observations ------------------------------------------------------------------------
     def _obs_box(self, parts: list[tuple[str, int, float, float]]) -> spaces.Box:

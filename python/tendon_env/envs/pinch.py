@@ -21,7 +21,17 @@ from .._convert import plain
 from .._validation import check_choice, check_number
 from ..errors import ConfigError
 
-__all__ = ["PinchEnv", "nominal_conditions", "tier_overrides", "tier_table", "TIERS", "TIER_IDS", "default_config", "observation_table", "spaces_of"]
+__all__ = [
+    "PinchEnv",
+    "nominal_conditions",
+    "tier_overrides",
+    "tier_table",
+    "TIERS",
+    "TIER_IDS",
+    "default_config",
+    "observation_table",
+    "spaces_of",
+]
 
 
 def default_config() -> dict[str, Any]:
@@ -52,7 +62,9 @@ def _camel(tier: str) -> str:
 
 
 #: The Gymnasium id of each tier: ``default`` is ``tendon_env/Pinch-v1`` itself.
-TIER_IDS: dict[str, str] = {t: "tendon_env/Pinch-v1" if t == "default" else f"tendon_env/Pinch{_camel(t)}-v1" for t in TIERS}
+TIER_IDS: dict[str, str] = {
+    t: "tendon_env/Pinch-v1" if t == "default" else f"tendon_env/Pinch{_camel(t)}-v1" for t in TIERS
+}
 
 
 def _value(v: Any) -> str:
@@ -66,7 +78,10 @@ def _value(v: Any) -> str:
 def tier_table() -> str:
     """The markdown table of the tiers: id, what each adds, and the keyword arguments in which
     it differs from the default (alphabetical) (generated from the Rust tiers; the README holds a copy)."""
-    rows = ["| tier | Gymnasium id | what it adds | keyword arguments (differences from ``default``) |", "|---|---|---|---|"]
+    rows = [
+        "| tier | Gymnasium id | what it adds | keyword arguments (differences from ``default``) |",
+        "|---|---|---|---|",
+    ]
     for t, what in TIERS.items():
         if t in ("hard", "default"):
             kwargs = "those of the five tiers above, together" if t == "hard" else "—"
@@ -222,14 +237,24 @@ class PinchEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
 
-    def __init__(self, *, sim_params: dict[str, Any] | None = None, render_mode: str | None = None, render_width: int = 256, render_height: int = 256, **task_kwargs: Any) -> None:
+    def __init__(
+        self,
+        *,
+        sim_params: dict[str, Any] | None = None,
+        render_mode: str | None = None,
+        render_width: int = 256,
+        render_height: int = 256,
+        **task_kwargs: Any,
+    ) -> None:
         super().__init__()
         if render_mode is not None:
             check_choice("render_mode", render_mode, self.metadata["render_modes"])
         self.render_width = int(check_number("render_width", render_width, lo=1, hi=4096, integer=True))
         self.render_height = int(check_number("render_height", render_height, lo=1, hi=4096, integer=True))
         if sim_params is not None and not isinstance(sim_params, dict):
-            raise ConfigError("sim_params must be a dict of tendon-sim parameters", field="sim_params", value=repr(sim_params))
+            raise ConfigError(
+                "sim_params must be a dict of tendon-sim parameters", field="sim_params", value=repr(sim_params)
+            )
         self.render_mode = render_mode
         self._env = _core.Pinch(plain(task_kwargs), plain(sim_params))
         #: The full task configuration (every keyword argument, defaults filled in).
@@ -254,7 +279,9 @@ class PinchEnv(gym.Env):
         """The Rust task (``tendon_env._core.Pinch``): readouts, action maps, episode."""
         return self._env
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         if seed is None and not self._env.is_seeded:
             seed = int(self.np_random.integers(2**63))

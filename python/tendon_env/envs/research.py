@@ -24,12 +24,31 @@ class _ResearchEnv(FingerBaseEnv):
     _law_kind = ""
     _act_dim = 0
 
-    def __init__(self, *, controller: str, plant: str, action_scale: str, si_bounds: Callable[[dict[str, Any]], tuple[np.ndarray, np.ndarray]], sim_params: dict[str, Any] | None, render_mode: str | None, render_width: int, render_height: int) -> None:
+    def __init__(
+        self,
+        *,
+        controller: str,
+        plant: str,
+        action_scale: str,
+        si_bounds: Callable[[dict[str, Any]], tuple[np.ndarray, np.ndarray]],
+        sim_params: dict[str, Any] | None,
+        render_mode: str | None,
+        render_width: int,
+        render_height: int,
+    ) -> None:
         laws = _core.JOINT_LAWS if self._law_kind == "joint" else _core.CARTESIAN_LAWS
         check_choice("controller", controller, laws)
         self.action_scale = check_choice("action_scale", action_scale, ("normalized", "si"))
         self.controller = controller
-        super().__init__(law_kind=self._law_kind, law=controller, plant=plant, sim_params=sim_params, render_mode=render_mode, render_width=render_width, render_height=render_height)
+        super().__init__(
+            law_kind=self._law_kind,
+            law=controller,
+            plant=plant,
+            sim_params=sim_params,
+            render_mode=render_mode,
+            render_width=render_width,
+            render_height=render_height,
+        )
         self._bounds = si_bounds(self._nominal)
         if action_scale == "normalized":
             self.action_space = spaces.Box(-1.0, 1.0, (self._act_dim,), np.float32)
@@ -38,8 +57,13 @@ class _ResearchEnv(FingerBaseEnv):
             self.action_space = spaces.Box(lo.astype(np.float32), hi.astype(np.float32), dtype=np.float32)
         self.observation_space = self._obs_box(
             [
-                ("q", 4, -np.pi, np.pi), ("qdot", 4, -100.0, 100.0), ("tendon_forces", self._tendons, 0.0, 1000.0), ("joint_torques", 4, -50.0, 50.0),
-                ("tip_position", 3, -0.25, 0.25), ("tip_velocity", 3, -10.0, 10.0), ("tip_force", 3, -200.0, 200.0),
+                ("q", 4, -np.pi, np.pi),
+                ("qdot", 4, -100.0, 100.0),
+                ("tendon_forces", self._tendons, 0.0, 1000.0),
+                ("joint_torques", 4, -50.0, 50.0),
+                ("tip_position", 3, -0.25, 0.25),
+                ("tip_velocity", 3, -10.0, 10.0),
+                ("tip_force", 3, -200.0, 200.0),
             ]
         )
 
@@ -56,9 +80,23 @@ class _ResearchEnv(FingerBaseEnv):
 
     def _obs(self) -> np.ndarray:
         r = self._r
-        return self._clip_obs(np.concatenate([r("q"), r("qdot"), r("tendon_forces"), r("joint_torques"), r("tip_position"), r("tip_velocity"), r("tip_force")]))
+        return self._clip_obs(
+            np.concatenate(
+                [
+                    r("q"),
+                    r("qdot"),
+                    r("tendon_forces"),
+                    r("joint_torques"),
+                    r("tip_position"),
+                    r("tip_velocity"),
+                    r("tip_force"),
+                ]
+            )
+        )
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         reject_unknown("reset option", dict(options or {}))
         self._sim.reset(int(self.np_random.integers(2**63)))
@@ -105,7 +143,19 @@ class FingerJointEnv(_ResearchEnv):
     _law_kind = "joint"
     _act_dim = 8
 
-    def __init__(self, *, controller: str = "generic", plant: str = "rapier", action_scale: str = "normalized", tau_range_nm: float = 0.2, sim_params: dict[str, Any] | None = None, render_mode: str | None = None, render_width: int = 256, render_height: int = 256, **unknown: Any) -> None:
+    def __init__(
+        self,
+        *,
+        controller: str = "generic",
+        plant: str = "rapier",
+        action_scale: str = "normalized",
+        tau_range_nm: float = 0.2,
+        sim_params: dict[str, Any] | None = None,
+        render_mode: str | None = None,
+        render_width: int = 256,
+        render_height: int = 256,
+        **unknown: Any,
+    ) -> None:
         reject_unknown("keyword argument", unknown)
         self.tau_range_nm = float(check_number("tau_range_nm", tau_range_nm, lo=1e-6, hi=10.0))
 
@@ -114,7 +164,16 @@ class FingerJointEnv(_ResearchEnv):
             t = np.full(4, self.tau_range_nm)
             return np.concatenate([limits[:, 0], -t]), np.concatenate([limits[:, 1], t])
 
-        super().__init__(controller=controller, plant=plant, action_scale=action_scale, si_bounds=bounds, sim_params=sim_params, render_mode=render_mode, render_width=render_width, render_height=render_height)
+        super().__init__(
+            controller=controller,
+            plant=plant,
+            action_scale=action_scale,
+            si_bounds=bounds,
+            sim_params=sim_params,
+            render_mode=render_mode,
+            render_width=render_width,
+            render_height=render_height,
+        )
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         s = self._si(as_action(action, (8,)))
@@ -145,7 +204,18 @@ class FingerCartesianEnv(_ResearchEnv):
     _law_kind = "cartesian"
     _act_dim = 6
 
-    def __init__(self, *, controller: str = "generic", plant: str = "rapier", action_scale: str = "normalized", sim_params: dict[str, Any] | None = None, render_mode: str | None = None, render_width: int = 256, render_height: int = 256, **unknown: Any) -> None:
+    def __init__(
+        self,
+        *,
+        controller: str = "generic",
+        plant: str = "rapier",
+        action_scale: str = "normalized",
+        sim_params: dict[str, Any] | None = None,
+        render_mode: str | None = None,
+        render_width: int = 256,
+        render_height: int = 256,
+        **unknown: Any,
+    ) -> None:
         reject_unknown("keyword argument", unknown)
 
         def bounds(_nominal: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
@@ -153,7 +223,16 @@ class FingerCartesianEnv(_ResearchEnv):
             c, h = np.array(cfg["workspace_center_m"]), np.array(cfg["workspace_half_m"])
             return np.concatenate([c - h, cfg["force_low_n"]]), np.concatenate([c + h, cfg["force_high_n"]])
 
-        super().__init__(controller=controller, plant=plant, action_scale=action_scale, si_bounds=bounds, sim_params=sim_params, render_mode=render_mode, render_width=render_width, render_height=render_height)
+        super().__init__(
+            controller=controller,
+            plant=plant,
+            action_scale=action_scale,
+            si_bounds=bounds,
+            sim_params=sim_params,
+            render_mode=render_mode,
+            render_width=render_width,
+            render_height=render_height,
+        )
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         s = self._si(as_action(action, (6,)))

@@ -38,14 +38,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     let jl = |l| Law::Joint(l);
     let cl = |l| Law::Cartesian(l);
-    let fig5 = [("generic", joint_step(&p, jl(JointLaw::Generic), free, JOINT, q_step, secs)?), ("torque", joint_step(&p, jl(JointLaw::Torque), free, JOINT, q_step, secs)?)];
+    let fig5 = [
+        ("generic", joint_step(&p, jl(JointLaw::Generic), free, JOINT, q_step, secs)?),
+        ("torque", joint_step(&p, jl(JointLaw::Torque), free, JOINT, q_step, secs)?),
+    ];
     let fig6 = [
         ("generic", joint_step(&p, jl(JointLaw::Generic), clamped, JOINT, tau_step, secs)?),
         ("position_contact", joint_step(&p, jl(JointLaw::PositionContact), clamped, JOINT, tau_step, secs)?),
         ("position", joint_step(&p, jl(JointLaw::Position), clamped, JOINT, tau_step, secs)?),
     ];
-    let fig7 = [("generic", cartesian_step(&p, cl(CartesianLaw::Generic), free, AXIS, x_step, secs)?), ("transpose", cartesian_step(&p, cl(CartesianLaw::Transpose), free, AXIS, x_step, secs)?)];
-    let fig8 = [("generic", cartesian_step(&p, cl(CartesianLaw::Generic), clamped, AXIS, f_step, secs)?), ("position_contact", cartesian_step(&p, cl(CartesianLaw::PositionContact), clamped, AXIS, f_step, secs)?)];
+    let fig7 = [
+        ("generic", cartesian_step(&p, cl(CartesianLaw::Generic), free, AXIS, x_step, secs)?),
+        ("transpose", cartesian_step(&p, cl(CartesianLaw::Transpose), free, AXIS, x_step, secs)?),
+    ];
+    let fig8 = [
+        ("generic", cartesian_step(&p, cl(CartesianLaw::Generic), clamped, AXIS, f_step, secs)?),
+        ("position_contact", cartesian_step(&p, cl(CartesianLaw::PositionContact), clamped, AXIS, f_step, secs)?),
+    ];
     let long = 3.0;
     let fig9 = [
         ("generic", cartesian_step(&p, cl(CartesianLaw::Generic), free, AXIS, x_step, long)?),
@@ -63,11 +72,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let tau = |r: &TickRecord| -> Vec<f64> {
         let mut v = vec![0.0; 4];
         v[JOINT] = tau_step;
-        let tau_meas = tendon_core::Params::default().routing().map(|rt| rt.transpose() * &r.measurement.tendon_forces).map(|t| t.iter().copied().collect::<Vec<_>>()).unwrap_or_default();
+        let tau_meas = tendon_core::Params::default()
+            .routing()
+            .map(|rt| rt.transpose() * &r.measurement.tendon_forces)
+            .map(|t| t.iter().copied().collect::<Vec<_>>())
+            .unwrap_or_default();
         v.extend(tau_meas);
         v
     };
-    std::fs::write(out.join("fig6_joint_torque_contact.csv"), table("tau_d1,tau_d2,tau_d3,tau_d4,tau1,tau2,tau3,tau4", &fig6, tau))?;
+    std::fs::write(
+        out.join("fig6_joint_torque_contact.csv"),
+        table("tau_d1,tau_d2,tau_d3,tau_d4,tau1,tau2,tau3,tau4", &fig6, tau),
+    )?;
     let x0 = fig7[0].1[0].command.tip_position;
     let xs = |r: &TickRecord| -> Vec<f64> {
         let mut xd = x0;
@@ -91,16 +107,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("figure  law                  coupling (max |other| / max |stepped|)");
     let joint_coupling = |recs: &[TickRecord], get: &dyn Fn(&TickRecord) -> Vec<f64>| -> Vec<f64> {
         let first = get(&recs[0]);
-        let peak: Vec<f64> = (0..first.len()).map(|k| recs.iter().map(|r| (get(r)[k] - first[k]).abs()).fold(0.0, f64::max)).collect();
+        let peak: Vec<f64> =
+            (0..first.len()).map(|k| recs.iter().map(|r| (get(r)[k] - first[k]).abs()).fold(0.0, f64::max)).collect();
         peak
     };
-    let report = |fig: &str, rows: &[(&str, Vec<TickRecord>)], get: &dyn Fn(&TickRecord) -> Vec<f64>, stepped: usize| {
-        for (law, recs) in rows {
-            let peak = joint_coupling(recs, get);
-            let others: Vec<String> = peak.iter().enumerate().filter(|(k, _)| *k != stepped).map(|(k, v)| format!("{}:{:.4}", k + 1, v / peak[stepped])).collect();
-            println!("{fig:<7} {law:<20} {}", others.join("  "));
-        }
-    };
+    let report =
+        |fig: &str, rows: &[(&str, Vec<TickRecord>)], get: &dyn Fn(&TickRecord) -> Vec<f64>, stepped: usize| {
+            for (law, recs) in rows {
+                let peak = joint_coupling(recs, get);
+                let others: Vec<String> = peak
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, _)| *k != stepped)
+                    .map(|(k, v)| format!("{}:{:.4}", k + 1, v / peak[stepped]))
+                    .collect();
+                println!("{fig:<7} {law:<20} {}", others.join("  "));
+            }
+        };
     let rt = p.routing()?;
     report("fig5", &fig5, &|r| r.measurement.q.iter().copied().collect(), JOINT);
     report("fig6", &fig6, &|r| (rt.transpose() * &r.measurement.tendon_forces).iter().copied().collect(), JOINT);

@@ -50,7 +50,9 @@ impl SpringParams {
         }
         match self.model {
             SpringModel::Linear => self.stiffness_n_per_m * elongation_m,
-            SpringModel::Progressive => (self.stiffness_n_per_m + self.progressive_n_per_m2 * elongation_m) * elongation_m,
+            SpringModel::Progressive => {
+                (self.stiffness_n_per_m + self.progressive_n_per_m2 * elongation_m) * elongation_m
+            }
         }
     }
 
@@ -58,7 +60,9 @@ impl SpringParams {
     pub fn stiffness_at_force(&self, force_n: f64) -> f64 {
         match self.model {
             SpringModel::Linear => self.stiffness_n_per_m,
-            SpringModel::Progressive => self.stiffness_n_per_m + 2.0 * self.progressive_n_per_m2 * self.elongation(force_n),
+            SpringModel::Progressive => {
+                self.stiffness_n_per_m + 2.0 * self.progressive_n_per_m2 * self.elongation(force_n)
+            }
         }
     }
 

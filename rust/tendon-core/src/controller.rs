@@ -8,7 +8,9 @@ use crate::error::{check_finite, check_input, CoreError, Result};
 use crate::filter::LowPass;
 use crate::kinematics::{Kinematics, JOINTS};
 use crate::laws::cartesian::{cartesian_command, CartesianOutput, CartesianTerms};
-use crate::laws::{cartesian_pd, joint_command, joint_pd, CartesianGains, CartesianLaw, JointGains, JointLaw, NullspaceReference};
+use crate::laws::{
+    cartesian_pd, joint_command, joint_pd, CartesianGains, CartesianLaw, JointGains, JointLaw, NullspaceReference,
+};
 use crate::params::Params;
 use crate::routing::Routing;
 use crate::tension::{scale_motor_torques, TensionManager};
@@ -193,8 +195,12 @@ impl Controller {
                 check_finite("xdot_d", t.xdot_d.as_slice())?;
                 check_finite("f_d", t.f_d.as_slice())
             }
-            (Law::Joint(_), Targets::Cartesian(_)) => Err(CoreError::TargetMismatch { law: "joint", targets: "Cartesian" }),
-            (Law::Cartesian(_), Targets::Joint(_)) => Err(CoreError::TargetMismatch { law: "Cartesian", targets: "joint" }),
+            (Law::Joint(_), Targets::Cartesian(_)) => {
+                Err(CoreError::TargetMismatch { law: "joint", targets: "Cartesian" })
+            }
+            (Law::Cartesian(_), Targets::Joint(_)) => {
+                Err(CoreError::TargetMismatch { law: "Cartesian", targets: "joint" })
+            }
         }
     }
 
@@ -203,10 +209,18 @@ impl Controller {
         self.check_measurement(m)?;
         self.check_targets(targets)?;
         if !(dt_s.is_finite() && dt_s > 0.0) {
-            return Err(CoreError::InvalidParameter { field: "dt_s".into(), value: dt_s.to_string(), reason: "must be finite and > 0".into() });
+            return Err(CoreError::InvalidParameter {
+                field: "dt_s".into(),
+                value: dt_s.to_string(),
+                reason: "must be finite and > 0".into(),
+            });
         }
         if self.routing.joints() != JOINTS {
-            return Err(CoreError::DimensionMismatch { quantity: "routing columns", expected: JOINTS, got: self.routing.joints() });
+            return Err(CoreError::DimensionMismatch {
+                quantity: "routing columns",
+                expected: JOINTS,
+                got: self.routing.joints(),
+            });
         }
         let tau = self.routing.transpose() * &m.tendon_forces;
         let x = self.kinematics.forward_unchecked(&m.q);
@@ -229,7 +243,16 @@ impl Controller {
                     NullspaceReference::Posture => DVector::from_column_slice(&g.nullspace_posture_rad),
                     NullspaceReference::PseudoInverse => &j_pinv * t.x_d,
                 };
-                let terms = CartesianTerms { j: &j, j_pinv: &j_pinv, f_d: &t.f_d, f_dx: &f_dx, f: &m.tip_force, tau: &tau, q: &m.q, q_d: &q_d };
+                let terms = CartesianTerms {
+                    j: &j,
+                    j_pinv: &j_pinv,
+                    f_d: &t.f_d,
+                    f_dx: &f_dx,
+                    f: &m.tip_force,
+                    tau: &tau,
+                    q: &m.q,
+                    q_d: &q_d,
+                };
                 match cartesian_command(law, &self.routing, g, &terms) {
                     Some(CartesianOutput::Torque(tc)) => (tc, None),
                     Some(CartesianOutput::TendonForces(f)) => (self.routing.transpose() * &f, Some(f)),
@@ -245,7 +268,15 @@ impl Controller {
         let mut tau_m = self.actuation.motor_torques(&tension.forces, &m.tendon_forces, &m.motor_velocity);
         let torque_scaled = scale_motor_torques(&mut tau_m, self.actuation.motor.torque_limit_nm);
         check_finite("tau_m", tau_m.as_slice())?;
-        Ok(Command { tau_c, f_td: tension.forces, tau_m, tension_saturated: tension.saturated, torque_scaled, tip_position: x, tip_velocity: xdot })
+        Ok(Command {
+            tau_c,
+            f_td: tension.forces,
+            tau_m,
+            tension_saturated: tension.saturated,
+            torque_scaled,
+            tip_position: x,
+            tip_velocity: xdot,
+        })
     }
 }
 

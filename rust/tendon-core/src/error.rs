@@ -124,10 +124,9 @@ impl fmt::Display for CoreError {
             Self::TargetMismatch { law, targets } => {
                 write!(f, "{targets} targets given to a {law} law")
             }
-            Self::Diverged { quantity, index, value, tick } => write!(
-                f,
-                "simulation diverged at tick {tick}: `{quantity}[{index}]` = {value}"
-            ),
+            Self::Diverged { quantity, index, value, tick } => {
+                write!(f, "simulation diverged at tick {tick}: `{quantity}[{index}]` = {value}")
+            }
         }
     }
 }

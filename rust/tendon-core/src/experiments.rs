@@ -28,7 +28,14 @@ pub fn paper_runner(params: &Params, law: Law, kind: PaperPlantKind) -> Result<R
 
 /// Fig. 5 / Fig. 6: a step of joint `joint` (0-based). In free space the step is Δq_d [rad]
 /// from the start posture; clamped, it is a torque step Δτ_d [N·m] with q_d = q.
-pub fn joint_step(params: &Params, law: Law, kind: PaperPlantKind, joint: usize, step: f64, seconds: f64) -> Result<Vec<TickRecord>> {
+pub fn joint_step(
+    params: &Params,
+    law: Law,
+    kind: PaperPlantKind,
+    joint: usize,
+    step: f64,
+    seconds: f64,
+) -> Result<Vec<TickRecord>> {
     let mut runner = paper_runner(params, law, kind)?;
     let q0 = DVector::from_column_slice(&START_POSTURE_RAD);
     let mut targets = JointTargets::position(q0);
@@ -42,7 +49,14 @@ pub fn joint_step(params: &Params, law: Law, kind: PaperPlantKind, joint: usize,
 /// Fig. 7 / Fig. 8 / Fig. 9: a step of Cartesian component `axis` (0 = x, 1 = y, 2 = z). In
 /// free space a position step Δx_d [m] from the start endpoint; clamped, a force step Δf_d [N]
 /// with x_d = x.
-pub fn cartesian_step(params: &Params, law: Law, kind: PaperPlantKind, axis: usize, step: f64, seconds: f64) -> Result<Vec<TickRecord>> {
+pub fn cartesian_step(
+    params: &Params,
+    law: Law,
+    kind: PaperPlantKind,
+    axis: usize,
+    step: f64,
+    seconds: f64,
+) -> Result<Vec<TickRecord>> {
     let mut runner = paper_runner(params, law, kind)?;
     let x0 = runner.controller.kinematics().forward(&DVector::from_column_slice(&START_POSTURE_RAD))?;
     let mut t = CartesianTargets { x_d: x0, xdot_d: Vector3::zeros(), f_d: Vector3::zeros() };

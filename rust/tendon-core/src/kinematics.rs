@@ -98,16 +98,9 @@ impl Kinematics {
         let (c1, s1) = (q[0].cos(), q[0].sin());
         let rho = l1 * p2.cos() + l2 * p3.cos() + l3 * p4.cos();
         // ∂ρ/∂q_k and ∂h/∂q_k for the flexion joints k = 2, 3, 4 (sums over distal links).
-        let drho = [
-            -(l1 * p2.sin() + l2 * p3.sin() + l3 * p4.sin()),
-            -(l2 * p3.sin() + l3 * p4.sin()),
-            -(l3 * p4.sin()),
-        ];
-        let dh = [
-            l1 * p2.cos() + l2 * p3.cos() + l3 * p4.cos(),
-            l2 * p3.cos() + l3 * p4.cos(),
-            l3 * p4.cos(),
-        ];
+        let drho =
+            [-(l1 * p2.sin() + l2 * p3.sin() + l3 * p4.sin()), -(l2 * p3.sin() + l3 * p4.sin()), -(l3 * p4.sin())];
+        let dh = [l1 * p2.cos() + l2 * p3.cos() + l3 * p4.cos(), l2 * p3.cos() + l3 * p4.cos(), l3 * p4.cos()];
         let mut j = Matrix3xX::zeros(JOINTS);
         j[(0, 0)] = -rho * s1;
         j[(1, 0)] = rho * c1;

@@ -78,9 +78,7 @@ impl Tableau {
                     best = match best {
                         None => Some((i, ratio)),
                         Some((bi, br)) => {
-                            if ratio < br - EPS
-                                || (ratio <= br + EPS && self.basis[i] < self.basis[bi])
-                            {
+                            if ratio < br - EPS || (ratio <= br + EPS && self.basis[i] < self.basis[bi]) {
                                 Some((i, ratio))
                             } else {
                                 Some((bi, br))
@@ -172,8 +170,7 @@ mod tests {
     fn solves_a_textbook_problem() {
         // min −x − y  s.t. x + 2y + s1 = 4, 3x + y + s2 = 6  → x = 1.6, y = 1.2.
         let a = DMatrix::from_row_slice(2, 4, &[1.0, 2.0, 1.0, 0.0, 3.0, 1.0, 0.0, 1.0]);
-        let LpOutcome::Optimal { x, objective } = minimize(&a, &[4.0, 6.0], &[-1.0, -1.0, 0.0, 0.0])
-        else {
+        let LpOutcome::Optimal { x, objective } = minimize(&a, &[4.0, 6.0], &[-1.0, -1.0, 0.0, 0.0]) else {
             unreachable!("feasible and bounded")
         };
         assert!((x[0] - 1.6).abs() < 1e-12 && (x[1] - 1.2).abs() < 1e-12);

@@ -70,7 +70,11 @@ struct Check<'a>(&'a mut Vec<CoreError>);
 impl Check<'_> {
     fn test(&mut self, field: &str, value: f64, ok: bool, reason: &str) {
         if !value.is_finite() || !ok {
-            self.0.push(CoreError::InvalidParameter { field: field.into(), value: value.to_string(), reason: reason.into() });
+            self.0.push(CoreError::InvalidParameter {
+                field: field.into(),
+                value: value.to_string(),
+                reason: reason.into(),
+            });
         }
     }
     fn positive(&mut self, field: &str, v: f64) {
@@ -114,7 +118,12 @@ impl Params {
             c.positive(&format!("geometry.link_lengths_m[{k}]"), *l);
         }
         for (k, [lo, hi]) in g.joint_limits_rad.iter().enumerate() {
-            c.test(&format!("geometry.joint_limits_rad[{k}][0]"), *lo, lo < hi, "lower limit must be below the upper limit");
+            c.test(
+                &format!("geometry.joint_limits_rad[{k}][0]"),
+                *lo,
+                lo < hi,
+                "lower limit must be below the upper limit",
+            );
             c.test(&format!("geometry.joint_limits_rad[{k}][1]"), *hi, hi.abs() < 4.0, "must be within ±4 rad");
         }
         c.non_negative("geometry.jacobian_sigma_min_m", g.jacobian_sigma_min_m);
@@ -129,7 +138,12 @@ impl Params {
         let t = &self.tension;
         c.non_negative("tension.f_min_n", t.f_min_n);
         c.test("tension.f_max_n", t.f_max_n, t.f_max_n > t.f_min_n, "must exceed tension.f_min_n");
-        c.test("tension.pretension_n", t.pretension_n, t.pretension_n >= t.f_min_n && t.pretension_n <= t.f_max_n, "must lie in [f_min_n, f_max_n]");
+        c.test(
+            "tension.pretension_n",
+            t.pretension_n,
+            t.pretension_n >= t.f_min_n && t.pretension_n <= t.f_max_n,
+            "must lie in [f_min_n, f_max_n]",
+        );
         let j = &self.joint;
         c.positive("joint.alpha_per_m2", j.alpha_per_m2);
         c.non_negative("joint.kp_nm_per_rad", j.kp_nm_per_rad);

@@ -51,11 +51,28 @@ pub struct PaperPlant {
 impl PaperPlant {
     /// At rest at posture `q0` [rad] with tendon forces `f_t0` [N] (normally the pretension,
     /// which satisfies Rᵀf_t0 = 0, so the free plant starts torque-free as (34) assumes).
-    pub fn new(kind: PaperPlantKind, routing: Routing, kinematics: Kinematics, actuation: ActuationParams, q0: DVector<f64>, f_t0: DVector<f64>) -> Result<Self> {
+    pub fn new(
+        kind: PaperPlantKind,
+        routing: Routing,
+        kinematics: Kinematics,
+        actuation: ActuationParams,
+        q0: DVector<f64>,
+        f_t0: DVector<f64>,
+    ) -> Result<Self> {
         check_input("q0", routing.joints(), q0.as_slice())?;
         check_input("f_t0", routing.tendons(), f_t0.as_slice())?;
         let (n, m) = (routing.joints(), routing.tendons());
-        Ok(Self { kind, routing, kinematics, actuation, q: q0, qdot: DVector::zeros(n), theta: DVector::zeros(m), theta_dot: DVector::zeros(m), f_t: f_t0 })
+        Ok(Self {
+            kind,
+            routing,
+            kinematics,
+            actuation,
+            q: q0,
+            qdot: DVector::zeros(n),
+            theta: DVector::zeros(m),
+            theta_dot: DVector::zeros(m),
+            f_t: f_t0,
+        })
     }
 
     /// Which plant.
@@ -91,7 +108,13 @@ impl Plant for PaperPlant {
             Ok(jp) => endpoint_force(&jp, &tau), // (53)
             Err(_) => nalgebra::Vector3::zeros(),
         };
-        Measurement { q: self.q.clone(), qdot: self.qdot.clone(), tendon_forces: self.f_t.clone(), motor_velocity: self.theta_dot.clone(), tip_force }
+        Measurement {
+            q: self.q.clone(),
+            qdot: self.qdot.clone(),
+            tendon_forces: self.f_t.clone(),
+            motor_velocity: self.theta_dot.clone(),
+            tip_force,
+        }
     }
 
     fn advance(&mut self, tau_m: &DVector<f64>, dt_s: f64, tick: u64) -> Result<()> {
@@ -107,7 +130,9 @@ impl Plant for PaperPlant {
         let dq = match self.kind {
             // (34): Δq = (RᵀKR)⁻¹RᵀK R_m Δθ.
             PaperPlantKind::Free => {
-                let rt_k: DMatrix<f64> = DMatrix::from_fn(self.routing.joints(), self.routing.tendons(), |i, j| self.routing.transpose()[(i, j)] * k[j]);
+                let rt_k: DMatrix<f64> = DMatrix::from_fn(self.routing.joints(), self.routing.tendons(), |i, j| {
+                    self.routing.transpose()[(i, j)] * k[j]
+                });
                 let rtkr = &rt_k * self.routing.matrix();
                 match rtkr.lu().solve(&(&rt_k * &du)) {
                     Some(dq) => dq,

@@ -5,7 +5,9 @@
 use nalgebra::DVector;
 use proptest::prelude::*;
 use tendon_core::experiments::{joint_step, paper_runner};
-use tendon_core::{ActuationParams, JointLaw, JointTargets, Law, PaperPlantKind, Params, Plant, SpringModel, SpringParams, Targets};
+use tendon_core::{
+    ActuationParams, JointLaw, JointTargets, Law, PaperPlantKind, Params, Plant, SpringModel, SpringParams, Targets,
+};
 
 proptest! {
     #[test]

@@ -4,7 +4,9 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 use nalgebra::DVector;
-use tendon_core::experiments::{cartesian_step, joint_step, max_joint_excursion, max_tip_excursion, nullspace_drift, DT_S};
+use tendon_core::experiments::{
+    cartesian_step, joint_step, max_joint_excursion, max_tip_excursion, nullspace_drift, DT_S,
+};
 use tendon_core::{CartesianLaw, JointLaw, Law, PaperPlantKind, Params, TickRecord};
 
 const PIP: usize = 2; // joint 3 of the paper
@@ -28,7 +30,10 @@ fn appendix_c_torque_law_couples_by_column_3_of_rtr_inverse() {
     for k in [0usize, 3] {
         let expected = col[k] / col[PIP];
         let got = acc[k] / acc[PIP];
-        println!("torque: joint {} / joint 3 initial acceleration = {got:.5} (column 3 of (RᵀR)⁻¹: {expected:.5})", k + 1);
+        println!(
+            "torque: joint {} / joint 3 initial acceleration = {got:.5} (column 3 of (RᵀR)⁻¹: {expected:.5})",
+            k + 1
+        );
         assert!((got - expected).abs() <= 0.01 * expected.abs(), "joint {}: {got} vs {expected}", k + 1);
         assert!(expected.abs() > 0.05, "the coupling is real, not a rounding effect");
     }
@@ -118,7 +123,8 @@ fn generic_nullspace_suppresses_the_drift_of_fig_9() {
         assert!(on_axis > 0.004, "{law} moved the endpoint {on_axis}");
         nullspace_drift(&p, &recs).unwrap()
     };
-    let (generic, nullspace, transpose) = (drift(CartesianLaw::Generic), drift(CartesianLaw::GenericNullspace), drift(CartesianLaw::Transpose));
+    let (generic, nullspace, transpose) =
+        (drift(CartesianLaw::Generic), drift(CartesianLaw::GenericNullspace), drift(CartesianLaw::Transpose));
     println!("null-space drift after 3 s: generic {generic:.3e} rad, generic_nullspace {nullspace:.3e} rad, transpose {transpose:.3e} rad");
     assert!(nullspace < 0.1 * generic);
     assert!(generic < 0.1 * transpose);

@@ -15,7 +15,9 @@ fn close(a: &DMatrix<f64>, b: &DMatrix<f64>, tol: f64) -> bool {
 /// A random m×n matrix with entries in [−1, 1], kept only if well conditioned.
 fn matrix(rows: std::ops::Range<usize>, cols: std::ops::Range<usize>) -> impl Strategy<Value = DMatrix<f64>> {
     (rows, cols)
-        .prop_flat_map(|(m, n)| proptest::collection::vec(-1.0f64..1.0, m * n).prop_map(move |v| DMatrix::from_row_slice(m, n, &v)))
+        .prop_flat_map(|(m, n)| {
+            proptest::collection::vec(-1.0f64..1.0, m * n).prop_map(move |v| DMatrix::from_row_slice(m, n, &v))
+        })
         .prop_filter("well conditioned", |a| {
             let sv = a.singular_values();
             sv.min() > 1e-2 * sv.max()

@@ -72,7 +72,10 @@ fn laws_parse_by_name() {
         assert_eq!(law.to_string().parse::<CartesianLaw>().unwrap(), *law);
     }
     assert_eq!(JointLaw::NAMES, ["torque", "position", "generic", "position_contact"]);
-    assert_eq!(CartesianLaw::NAMES, ["transpose", "generic", "generic_tendon", "generic_30", "generic_nullspace", "position_contact"]);
+    assert_eq!(
+        CartesianLaw::NAMES,
+        ["transpose", "generic", "generic_tendon", "generic_30", "generic_nullspace", "position_contact"]
+    );
     let err = "force".parse::<JointLaw>().unwrap_err().to_string();
     assert!(err.contains("force") && err.contains("generic"), "{err}");
 }

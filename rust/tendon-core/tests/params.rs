@@ -15,7 +15,10 @@ fn shipped_toml_equals_default() {
 fn defaults_are_the_papers() {
     let p = Params::default();
     assert_eq!((p.joint.alpha_per_m2, p.joint.kp_nm_per_rad, p.joint.kd_nms_per_rad), (10_000.0, 2.0, 0.0015));
-    assert_eq!((p.cartesian.alpha_c, p.cartesian.kcp_n_per_m, p.cartesian.kcd_ns_per_m, p.cartesian.beta), (15.0, 1333.0, 1.0, 100.0));
+    assert_eq!(
+        (p.cartesian.alpha_c, p.cartesian.kcp_n_per_m, p.cartesian.kcd_ns_per_m, p.cartesian.beta),
+        (15.0, 1333.0, 1.0, 100.0)
+    );
     assert_eq!((p.joint.filter_time_constant_s, p.cartesian.filter_time_constant_s), (0.02, 0.02));
     assert_eq!((p.tension.f_min_n, p.tension.f_max_n, p.actuation.motor.torque_limit_nm), (12.0, 100.0, 3.0));
 }
@@ -60,8 +63,12 @@ fn custom_routing_is_validated() {
     )
     .unwrap();
     assert_eq!(ok.routing().unwrap().matrix(), Params::default().routing().unwrap().matrix());
-    let ragged = Params::from_toml_str("[routing]\npreset = \"custom\"\ncustom_matrix_m = [[1,0,0,0],[0,1,0]]\n").unwrap_err();
+    let ragged =
+        Params::from_toml_str("[routing]\npreset = \"custom\"\ncustom_matrix_m = [[1,0,0,0],[0,1,0]]\n").unwrap_err();
     assert!(ragged.to_string().contains("custom_matrix_m[1]"), "{ragged}");
-    let no_positive = Params::from_toml_str("[routing]\npreset = \"custom\"\ncustom_matrix_m = [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1],[1,1,1,1]]\n").unwrap_err();
+    let no_positive = Params::from_toml_str(
+        "[routing]\npreset = \"custom\"\ncustom_matrix_m = [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1],[1,1,1,1]]\n",
+    )
+    .unwrap_err();
     assert!(matches!(no_positive, CoreError::NoPositiveNullVector { .. }));
 }

@@ -7,8 +7,8 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use nalgebra::{DMatrix, DVector, Vector3};
 use proptest::prelude::*;
 use tendon_core::{
-    CartesianLaw, CartesianTargets, Controller, CoreError, JointLaw, JointTargets, Kinematics, Law, Measurement, Params, Routing, Targets,
-    TensionManager, TensionMode, TensionParams,
+    CartesianLaw, CartesianTargets, Controller, CoreError, JointLaw, JointTargets, Kinematics, Law, Measurement,
+    Params, Routing, Targets, TensionManager, TensionMode, TensionParams,
 };
 
 /// Any f64, biased towards the awkward ones.
@@ -90,11 +90,24 @@ proptest! {
 #[test]
 fn wrong_lengths_and_kinds_are_errors() {
     let mut c = Controller::new(&Params::default(), Law::Cartesian(CartesianLaw::Generic)).unwrap();
-    let good = Measurement { q: DVector::from_vec(vec![0.0, 0.5, 0.7, 0.5]), qdot: DVector::zeros(4), tendon_forces: DVector::from_element(8, 25.0), motor_velocity: DVector::zeros(8), tip_force: Vector3::zeros() };
-    let t = Targets::Cartesian(CartesianTargets { x_d: Vector3::new(0.07, 0.0, -0.07), xdot_d: Vector3::zeros(), f_d: Vector3::zeros() });
+    let good = Measurement {
+        q: DVector::from_vec(vec![0.0, 0.5, 0.7, 0.5]),
+        qdot: DVector::zeros(4),
+        tendon_forces: DVector::from_element(8, 25.0),
+        motor_velocity: DVector::zeros(8),
+        tip_force: Vector3::zeros(),
+    };
+    let t = Targets::Cartesian(CartesianTargets {
+        x_d: Vector3::new(0.07, 0.0, -0.07),
+        xdot_d: Vector3::zeros(),
+        f_d: Vector3::zeros(),
+    });
     assert!(c.compute(&good, &t, 0.001).is_ok());
     let short = Measurement { q: DVector::zeros(3), ..good.clone() };
-    assert_eq!(c.compute(&short, &t, 0.001).unwrap_err(), CoreError::DimensionMismatch { quantity: "q", expected: 4, got: 3 });
+    assert_eq!(
+        c.compute(&short, &t, 0.001).unwrap_err(),
+        CoreError::DimensionMismatch { quantity: "q", expected: 4, got: 3 }
+    );
     let jt = Targets::Joint(JointTargets::position(DVector::zeros(4)));
     assert!(matches!(c.compute(&good, &jt, 0.001), Err(CoreError::TargetMismatch { .. })));
     assert!(matches!(c.compute(&good, &t, 0.0), Err(CoreError::InvalidParameter { .. })));

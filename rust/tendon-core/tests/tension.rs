@@ -108,7 +108,8 @@ fn optimal_uses_least_total_tension() {
     let routing = Params::default().routing().unwrap();
     let lim = TensionParams::default();
     let opt = TensionManager::new(&routing, TensionParams { mode: TensionMode::Optimal, ..lim });
-    let sh = TensionManager::new(&routing, TensionParams { mode: TensionMode::Shift, pretension_n: lim.f_min_n, ..lim });
+    let sh =
+        TensionManager::new(&routing, TensionParams { mode: TensionMode::Shift, pretension_n: lim.f_min_n, ..lim });
     let tau = DVector::from_vec(vec![0.05, 0.2, -0.1, 0.05]);
     let (o, s) = (opt.distribute(&tau).unwrap(), sh.distribute(&tau).unwrap());
     assert!(!o.saturated && !s.saturated);

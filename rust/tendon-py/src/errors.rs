@@ -34,13 +34,20 @@ pub fn to_py(e: CoreError) -> PyErr {
             Ok(match &e {
                 CoreError::InvalidParameter { field, value, .. } => vec![("field", s(field)?), ("value", s(value)?)],
                 CoreError::UnknownName { kind, name, .. } => vec![("field", s(kind)?), ("value", s(name)?)],
-                CoreError::Diverged { quantity, index, value, tick } => vec![("quantity", s(quantity)?), ("index", u(*index as u64)?), ("value", f(*value)?), ("tick", u(*tick)?)],
+                CoreError::Diverged { quantity, index, value, tick } => vec![
+                    ("quantity", s(quantity)?),
+                    ("index", u(*index as u64)?),
+                    ("value", f(*value)?),
+                    ("tick", u(*tick)?),
+                ],
                 _ => vec![],
             })
         })();
         let details = details.unwrap_or_default();
         match &e {
-            CoreError::DimensionMismatch { .. } | CoreError::NonFinite { .. } | CoreError::TargetMismatch { .. } => PyValueError::new_err(msg),
+            CoreError::DimensionMismatch { .. } | CoreError::NonFinite { .. } | CoreError::TargetMismatch { .. } => {
+                PyValueError::new_err(msg)
+            }
             CoreError::Diverged { .. } => raise(py, "SimulationError", msg, &details),
             CoreError::InvalidParameter { .. }
             | CoreError::ConfigParse { .. }
@@ -71,8 +78,14 @@ pub fn guard<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
     match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
         Ok(r) => r,
         Err(payload) => {
-            let what = payload.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| payload.downcast_ref::<String>().cloned()).unwrap_or_else(|| "unknown panic".into());
-            Err(Python::attach(|py| raise(py, "SimulationError", format!("internal error (a bug, please report): {what}"), &[])))
+            let what = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            Err(Python::attach(|py| {
+                raise(py, "SimulationError", format!("internal error (a bug, please report): {what}"), &[])
+            }))
         }
     }
 }

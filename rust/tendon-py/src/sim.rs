@@ -37,11 +37,19 @@ pub fn targets_of(law: Law, v: &[f64]) -> Result<Targets, CoreError> {
     match law {
         Law::Cartesian(_) => {
             tendon_core::error::check_len("targets", 9, v.len())?;
-            Ok(Targets::Cartesian(CartesianTargets { x_d: [v[0], v[1], v[2]].into(), xdot_d: [v[3], v[4], v[5]].into(), f_d: [v[6], v[7], v[8]].into() }))
+            Ok(Targets::Cartesian(CartesianTargets {
+                x_d: [v[0], v[1], v[2]].into(),
+                xdot_d: [v[3], v[4], v[5]].into(),
+                f_d: [v[6], v[7], v[8]].into(),
+            }))
         }
         Law::Joint(_) => {
             tendon_core::error::check_len("targets", 12, v.len())?;
-            Ok(Targets::Joint(JointTargets { q_d: v[0..4].to_vec().into(), qdot_d: v[4..8].to_vec().into(), tau_d: v[8..12].to_vec().into() }))
+            Ok(Targets::Joint(JointTargets {
+                q_d: v[0..4].to_vec().into(),
+                qdot_d: v[4..8].to_vec().into(),
+                tau_d: v[8..12].to_vec().into(),
+            }))
         }
     }
 }
@@ -53,7 +61,9 @@ fn trace_dict<'py>(py: Python<'py>, out: &StepOutput, m: usize) -> PyResult<Opti
     let Some(t) = &out.trace else { return Ok(None) };
     let d = PyDict::new(py);
     let n = out.ticks;
-    let put = |name: &str, data: &[f64], cols: usize| -> PyResult<()> { d.set_item(name, PyArray1::from_slice(py, data).reshape([n, cols])?) };
+    let put = |name: &str, data: &[f64], cols: usize| -> PyResult<()> {
+        d.set_item(name, PyArray1::from_slice(py, data).reshape([n, cols])?)
+    };
     put("tick_q", &t.q, 4)?;
     put("tick_tau", &t.tau, 4)?;
     put("tick_tendon_forces", &t.tendon_forces, m)?;
@@ -73,7 +83,8 @@ impl PySim {
     fn new(params_json: &str, randomization_json: &str, law_kind: &str, law: &str, plant: &str) -> PyResult<Self> {
         guard(|| {
             let params: SimParams = serde_json::from_str(params_json).map_err(|e| json_err("params", e)).py()?;
-            let rand: RandomizationParams = serde_json::from_str(randomization_json).map_err(|e| json_err("randomization", e)).py()?;
+            let rand: RandomizationParams =
+                serde_json::from_str(randomization_json).map_err(|e| json_err("randomization", e)).py()?;
             let law = parse_law(law_kind, law).py()?;
             let plant: PlantKind = plant.parse().py()?;
             Ok(Self { sim: Sim::new(params, rand, law, plant).py()? })
@@ -129,7 +140,12 @@ impl PySim {
     /// One policy step with `targets` held (Cartesian: x_d, ẋ_d, f_d — 9 values; joint: q_d,
     /// q̇_d, τ_d — 12 values). Returns (readouts, summary, trace-or-None).
     #[pyo3(signature = (targets, record = false))]
-    fn step<'py>(&mut self, py: Python<'py>, targets: PyReadonlyArray1<'py, f64>, record: bool) -> PyResult<StepResult<'py>> {
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        targets: PyReadonlyArray1<'py, f64>,
+        record: bool,
+    ) -> PyResult<StepResult<'py>> {
         guard(|| {
             let t = targets_of(self.sim.law(), targets.as_slice()?).py()?;
             self.sim.set_recording(record);

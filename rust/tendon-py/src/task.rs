@@ -9,7 +9,10 @@ use pyo3::types::{PyBytes, PyDict, PyList};
 use tendon_core::CoreError;
 use tendon_sim::flat::write_readouts;
 use tendon_sim::task::layout::Float32Writer;
-use tendon_sim::task::{AutoresetMode, Episodic, InfoRecord, InfoValue, Pinch, PinchConfig, PinchInfo, PinchOptions, StepBuffers, Task, VecEnv};
+use tendon_sim::task::{
+    AutoresetMode, Episodic, InfoRecord, InfoValue, Pinch, PinchConfig, PinchInfo, PinchOptions, StepBuffers, Task,
+    VecEnv,
+};
 use tendon_sim::SimParams;
 
 use crate::errors::{guard, to_py, IntoPy};
@@ -62,8 +65,14 @@ fn reset_info<'py>(py: Python<'py>, task: &Pinch) -> PyResult<Bound<'py, PyDict>
     d.set_item("tip_position", PyArray1::from_slice(py, &r.tip_position))?;
     d.set_item("tip_force", PyArray1::from_slice(py, &r.tip_force))?;
     d.set_item("target_force_n", task.episode().target_force_n)?;
-    d.set_item("scene", pythonize::pythonize(py, &task.episode().sim).map_err(|e| PyValueError::new_err(e.to_string()))?)?;
-    d.set_item("conditions", pythonize::pythonize(py, &task.episode().conditions).map_err(|e| PyValueError::new_err(e.to_string()))?)?;
+    d.set_item(
+        "scene",
+        pythonize::pythonize(py, &task.episode().sim).map_err(|e| PyValueError::new_err(e.to_string()))?,
+    )?;
+    d.set_item(
+        "conditions",
+        pythonize::pythonize(py, &task.episode().conditions).map_err(|e| PyValueError::new_err(e.to_string()))?,
+    )?;
     Ok(d)
 }
 
@@ -80,11 +89,17 @@ fn action_values(obj: &Bound<'_, PyAny>, len: usize) -> PyResult<Vec<f64>> {
         let dtype = arr.getattr("dtype")?;
         let kind: String = dtype.getattr("kind")?.extract()?;
         if !"fiu".contains(kind.as_str()) || kind.is_empty() {
-            return Err(PyTypeError::new_err(format!("action must be real-valued (float or integer), got dtype {}", dtype.str()?)));
+            return Err(PyTypeError::new_err(format!(
+                "action must be real-valued (float or integer), got dtype {}",
+                dtype.str()?
+            )));
         }
         let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
         if shape != [len] {
-            return Err(PyValueError::new_err(format!("action must have shape ({len},), got {}", arr.getattr("shape")?.str()?)));
+            return Err(PyValueError::new_err(format!(
+                "action must have shape ({len},), got {}",
+                arr.getattr("shape")?.str()?
+            )));
         }
         arr.call_method1("astype", ("float64",))?.cast_into::<PyArray1<f64>>()?.readonly().as_array().to_vec()
     };
@@ -175,7 +190,12 @@ impl PyPinch {
 
     /// Resets to the next episode of the seed stream (restarted at `seed` if given).
     #[pyo3(signature = (seed = None, options = None))]
-    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>, options: Option<&Bound<'py, PyAny>>) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyDict>)> {
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<u64>,
+        options: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyDict>)> {
         guard(|| {
             let options: PinchOptions = from_py(options)?;
             let env = &mut self.env;
@@ -187,7 +207,11 @@ impl PyPinch {
     /// One step: (observation, reward, terminated, truncated, info). Raises SimulationError if
     /// the simulation diverged (reset to continue).
     #[allow(clippy::type_complexity)]
-    fn step<'py>(&mut self, py: Python<'py>, action: &Bound<'py, PyAny>) -> PyResult<(Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, PyDict>)> {
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        action: &Bound<'py, PyAny>,
+    ) -> PyResult<(Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, PyDict>)> {
         guard(|| {
             if !self.env.is_seeded() {
                 return Err(pyo3::exceptions::PyRuntimeError::new_err("call reset() before step()"));
@@ -274,7 +298,14 @@ pub struct PyPinchVector {
 impl PyPinchVector {
     #[new]
     #[pyo3(signature = (num_envs, num_threads = 0, autoreset_mode = "next_step", max_episode_steps = 250, config = None, sim_params = None))]
-    fn new(num_envs: usize, num_threads: usize, autoreset_mode: &str, max_episode_steps: u64, config: Option<&Bound<'_, PyAny>>, sim_params: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+    fn new(
+        num_envs: usize,
+        num_threads: usize,
+        autoreset_mode: &str,
+        max_episode_steps: u64,
+        config: Option<&Bound<'_, PyAny>>,
+        sim_params: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
         guard(|| {
             let mode: AutoresetMode = autoreset_mode.parse().py()?;
             let task = build(config, sim_params)?;
@@ -343,7 +374,13 @@ impl PyPinchVector {
 
     /// Resets every env (in parallel) with `seeds[i]` and `options` (one dict for all or a list
     /// of N), writing the observations into `obs` (N × obs_len float32).
-    fn reset<'py>(&mut self, py: Python<'py>, seeds: Vec<Option<u64>>, options: &Bound<'py, PyAny>, mut obs: PyReadwriteArray2<'py, f32>) -> PyResult<()> {
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seeds: Vec<Option<u64>>,
+        options: &Bound<'py, PyAny>,
+        mut obs: PyReadwriteArray2<'py, f32>,
+    ) -> PyResult<()> {
         guard(|| {
             let opts: Vec<PinchOptions> = if let Ok(list) = options.cast::<PyList>() {
                 list.iter().map(|o| from_py(Some(&o))).collect::<PyResult<_>>()?
@@ -358,7 +395,14 @@ impl PyPinchVector {
 
     /// Resets env i alone, writing its observation into `obs` (obs_len float32).
     #[pyo3(signature = (i, seed, options, obs))]
-    fn reset_env<'py>(&mut self, py: Python<'py>, i: usize, seed: Option<u64>, options: Option<&Bound<'py, PyAny>>, mut obs: PyReadwriteArray1<'py, f32>) -> PyResult<()> {
+    fn reset_env<'py>(
+        &mut self,
+        py: Python<'py>,
+        i: usize,
+        seed: Option<u64>,
+        options: Option<&Bound<'py, PyAny>>,
+        mut obs: PyReadwriteArray1<'py, f32>,
+    ) -> PyResult<()> {
         guard(|| {
             let opt: PinchOptions = from_py(options)?;
             let o = obs.as_slice_mut()?;
@@ -437,7 +481,13 @@ impl PyPinchVector {
     }
 
     /// An RGB frame (height, width, 3) uint8 of env i.
-    fn render<'py>(&self, py: Python<'py>, i: usize, width: usize, height: usize) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        i: usize,
+        width: usize,
+        height: usize,
+    ) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
         guard(|| {
             let sim = self.venv.task(i).py()?.sim();
             let img = py.detach(|| sim.render(width, height)).py()?;
@@ -456,12 +506,17 @@ pub fn pinch_tiers() -> Vec<(&'static str, &'static str)> {
 /// it differs, alphabetically); `sim_params` gives the nominal object of `nominal`.
 #[pyfunction]
 #[pyo3(signature = (name, sim_params=None))]
-pub fn pinch_tier_overrides<'py>(py: Python<'py>, name: &str, sim_params: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
+pub fn pinch_tier_overrides<'py>(
+    py: Python<'py>,
+    name: &str,
+    sim_params: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let params: SimParams = from_py(sim_params)?;
         let object = &params.scene.object;
         // The values as `config()` gives them (tuples for fixed-size arrays), for the keys that differ.
-        let full = pythonize::pythonize(py, &tendon_sim::task::tiers::tier(name, object).py()?).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let full = pythonize::pythonize(py, &tendon_sim::task::tiers::tier(name, object).py()?)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
         let d = PyDict::new(py);
         for (k, _) in tendon_sim::task::tiers::differences(name, object).py()? {
             d.set_item(&k, full.get_item(&k)?)?;

@@ -9,10 +9,13 @@ use tendon_sim::render::{render, Camera};
 use tendon_sim::scene::build;
 
 fn bench_render(c: &mut Criterion) {
-    let (mut world, handles) = build(&SceneParams::default(), &FingerGeometry::default(), &TimingParams::default()).unwrap();
+    let (mut world, handles) =
+        build(&SceneParams::default(), &FingerGeometry::default(), &TimingParams::default()).unwrap();
     world.step(&mut PhysicsPipeline::new());
     let camera = Camera::default();
-    c.bench_function("render_256x256", |b| b.iter(|| render(std::hint::black_box(&world), &handles, &camera, 256, 256).unwrap()));
+    c.bench_function("render_256x256", |b| {
+        b.iter(|| render(std::hint::black_box(&world), &handles, &camera, 256, 256).unwrap())
+    });
 }
 
 criterion_group!(benches, bench_render);

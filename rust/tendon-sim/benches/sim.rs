@@ -11,7 +11,13 @@ use tendon_sim::pinch::{PinchPhase, ScriptedPinch};
 use tendon_sim::{PlantKind, RandomizationParams, Sim, SimParams};
 
 fn held_pinch() -> (Sim, ScriptedPinch) {
-    let mut sim = Sim::new(SimParams::default(), RandomizationParams::default(), Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).unwrap();
+    let mut sim = Sim::new(
+        SimParams::default(),
+        RandomizationParams::default(),
+        Law::Cartesian(CartesianLaw::Generic),
+        PlantKind::Rapier,
+    )
+    .unwrap();
     let mut pinch = ScriptedPinch::new(&sim, 3.0);
     pinch.run(&mut sim, 75, 25).unwrap();
     assert_eq!(pinch.phase, PinchPhase::Hold);
@@ -43,7 +49,9 @@ fn bench(c: &mut Criterion) {
     let t = pinch.update(&sim);
     let meas = sim.rapier().unwrap().measure();
     let mut controller = sim.controller().clone();
-    c.bench_function("controller_1_tick", |b| b.iter(|| controller.compute(black_box(&meas), black_box(&t), 0.001).unwrap()));
+    c.bench_function("controller_1_tick", |b| {
+        b.iter(|| controller.compute(black_box(&meas), black_box(&t), 0.001).unwrap())
+    });
     let plant = sim.rapier().unwrap().clone();
     c.bench_function("plant_measure", |b| b.iter(|| black_box(plant.measure())));
 }

@@ -36,7 +36,9 @@ fn main() {
         tendon_stiffness_scale: Some([0.8, 1.2]),
         ..Default::default()
     };
-    let mut sim = Sim::new(SimParams::default(), randomization, Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).unwrap();
+    let mut sim =
+        Sim::new(SimParams::default(), randomization, Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier)
+            .unwrap();
     let (mut held, mut strict, mut failed) = (0, 0, 0);
     let (mut err_sum, mut err_max, mut slip_max_all, mut err_held) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64);
     let t0 = std::time::Instant::now();
@@ -85,7 +87,13 @@ fn main() {
         }
         slip_max_all = slip_max_all.max(if ok { slip_max } else { 0.0 });
         let size = sim.params().scene.object.size_m;
-        println!("ep {k:2} size {:.1} mm target {target:.2} N: grip {mean:.3} N (err {:.1} %), slip {:.2} mm, {}", size * 1e3, err * 100.0, slip_max * 1e3, if ok { "held" } else { "DROPPED" });
+        println!(
+            "ep {k:2} size {:.1} mm target {target:.2} N: grip {mean:.3} N (err {:.1} %), slip {:.2} mm, {}",
+            size * 1e3,
+            err * 100.0,
+            slip_max * 1e3,
+            if ok { "held" } else { "DROPPED" }
+        );
     }
     let ok_n = episodes - failed;
     println!(
@@ -108,7 +116,11 @@ fn gentle_update(pinch: &mut ScriptedPinch, sim: &Sim) -> Targets {
     if pinch.phase == PinchPhase::Approach {
         if r.tip_force[2] < -0.3 {
             pinch.phase = PinchPhase::Hold;
-            pinch.targets = CartesianTargets { x_d: tip, xdot_d: Vector3::zeros(), f_d: Vector3::new(0.0, 0.0, -pinch.grip_force_n) };
+            pinch.targets = CartesianTargets {
+                x_d: tip,
+                xdot_d: Vector3::zeros(),
+                f_d: Vector3::new(0.0, 0.0, -pinch.grip_force_n),
+            };
         } else {
             if sim.ticks() == 0 {
                 pinch.targets.x_d = tip;

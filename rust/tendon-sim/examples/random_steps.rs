@@ -31,5 +31,9 @@ fn main() {
         }
     }
     let dt = t0.elapsed().as_secs_f64();
-    println!("{steps} random steps, {resets} resets: {:.1} µs/step ({:.0} steps/s)", 1e6 * dt / steps as f64, steps as f64 / dt);
+    println!(
+        "{steps} random steps, {resets} resets: {:.1} µs/step ({:.0} steps/s)",
+        1e6 * dt / steps as f64,
+        steps as f64 / dt
+    );
 }

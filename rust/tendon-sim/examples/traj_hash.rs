@@ -37,7 +37,22 @@ fn f(h: &mut Fnv, v: f64) {
 }
 
 fn readouts(h: &mut Fnv, r: &Readouts) {
-    for v in [&r.q[..], &r.qdot, &r.motor_angles, &r.motor_velocities, &r.tendon_forces, &r.joint_torques, &r.tip_position, &r.tip_velocity, &r.tip_force, &r.tip_contact_point, &r.object_position, &r.object_orientation, &r.object_linear_velocity, &r.object_angular_velocity] {
+    for v in [
+        &r.q[..],
+        &r.qdot,
+        &r.motor_angles,
+        &r.motor_velocities,
+        &r.tendon_forces,
+        &r.joint_torques,
+        &r.tip_position,
+        &r.tip_velocity,
+        &r.tip_force,
+        &r.tip_contact_point,
+        &r.object_position,
+        &r.object_orientation,
+        &r.object_linear_velocity,
+        &r.object_angular_velocity,
+    ] {
         for x in v {
             f(h, *x);
         }
@@ -97,7 +112,11 @@ fn main() {
             obs(&mut h, &env.task);
             let (mut phase, mut x_d) = (0u8, None);
             for _ in 0..steps {
-                let a: Vec<f64> = if script { scripted(&env.task, env.task.readouts(), &mut phase, &mut x_d).to_vec() } else { (0..6).map(|_| rng.random_range(-1.0..1.0)).collect() };
+                let a: Vec<f64> = if script {
+                    scripted(&env.task, env.task.readouts(), &mut phase, &mut x_d).to_vec()
+                } else {
+                    (0..6).map(|_| rng.random_range(-1.0..1.0)).collect()
+                };
                 let t = env.task.step(&a);
                 f(&mut h, t.reward);
                 t.terminated.hash(&mut h);

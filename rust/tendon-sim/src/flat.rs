@@ -83,11 +83,18 @@ pub fn write_readouts_into(r: &Readouts, out: &mut [f64]) {
 }
 
 /// Names of the step summary entries, in order.
-pub const STEP_FIELDS: [&str; 5] = ["ticks", "tension_saturated_ticks", "tendon_range_ticks", "torque_scaled_ticks", "peak_tendon_force_n"];
+pub const STEP_FIELDS: [&str; 5] =
+    ["ticks", "tension_saturated_ticks", "tendon_range_ticks", "torque_scaled_ticks", "peak_tendon_force_n"];
 
 /// The step summary in [`STEP_FIELDS`] order.
 pub fn step_summary(s: &StepOutput) -> [f64; 5] {
-    [s.ticks as f64, s.tension_saturated_ticks as f64, s.tendon_range_ticks as f64, s.torque_scaled_ticks as f64, s.peak_tendon_force_n]
+    [
+        s.ticks as f64,
+        s.tension_saturated_ticks as f64,
+        s.tendon_range_ticks as f64,
+        s.torque_scaled_ticks as f64,
+        s.peak_tendon_force_n,
+    ]
 }
 
 #[cfg(test)]
@@ -96,7 +103,13 @@ mod tests {
 
     #[test]
     fn layout_length_matches_what_is_written() {
-        let sim = crate::Sim::new(Default::default(), Default::default(), tendon_core::Law::Joint(tendon_core::JointLaw::Generic), crate::PlantKind::Rapier).unwrap();
+        let sim = crate::Sim::new(
+            Default::default(),
+            Default::default(),
+            tendon_core::Law::Joint(tendon_core::JointLaw::Generic),
+            crate::PlantKind::Rapier,
+        )
+        .unwrap();
         let mut v = Vec::new();
         write_readouts(&sim.readouts(), &mut v);
         assert_eq!(v.len(), readout_len(8));

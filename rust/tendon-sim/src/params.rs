@@ -62,7 +62,14 @@ pub struct ObjectParams {
 
 impl Default for ObjectParams {
     fn default() -> Self {
-        Self { shape: ObjectShape::Box, size_m: 0.012, mass_kg: 0.03, friction: 0.8, offset_m: [0.0, 0.0], yaw_rad: 0.0 }
+        Self {
+            shape: ObjectShape::Box,
+            size_m: 0.012,
+            mass_kg: 0.03,
+            friction: 0.8,
+            offset_m: [0.0, 0.0],
+            yaw_rad: 0.0,
+        }
     }
 }
 
@@ -165,7 +172,17 @@ pub struct TimingParams {
 
 impl Default for TimingParams {
     fn default() -> Self {
-        Self { control_dt_s: 0.001, ticks_per_step: 20, physics_substeps: 1, solver_iterations: 1, solver_pgs_iterations: 2, friction_in_bias_pass: true, static_contact_hz: 300.0, contact_hz: 300.0, contact_damping_ratio: 10.0 }
+        Self {
+            control_dt_s: 0.001,
+            ticks_per_step: 20,
+            physics_substeps: 1,
+            solver_iterations: 1,
+            solver_pgs_iterations: 2,
+            friction_in_bias_pass: true,
+            static_contact_hz: 300.0,
+            contact_hz: 300.0,
+            contact_damping_ratio: 10.0,
+        }
     }
 }
 
@@ -231,13 +248,21 @@ impl SimParams {
         }
         for (i, v) in s.thumb_pad_top_m.iter().chain(s.gravity_m_per_s2.iter()).enumerate() {
             if !v.is_finite() {
-                return Err(invalid(if i < 3 { "scene.thumb_pad_top_m" } else { "scene.gravity_m_per_s2" }, *v, "must be finite"));
+                return Err(invalid(
+                    if i < 3 { "scene.thumb_pad_top_m" } else { "scene.gravity_m_per_s2" },
+                    *v,
+                    "must be finite",
+                ));
             }
         }
         for (i, v) in s.thumb_pad_tilt_rad.iter().enumerate() {
             // Beyond ±π/2 the "top" face points away from the fingertip.
             if !(v.is_finite() && v.abs() < std::f64::consts::FRAC_PI_2) {
-                return Err(invalid(&format!("scene.thumb_pad_tilt_rad[{i}]"), *v, "must be finite and within (−π/2, π/2)"));
+                return Err(invalid(
+                    &format!("scene.thumb_pad_tilt_rad[{i}]"),
+                    *v,
+                    "must be finite and within (−π/2, π/2)",
+                ));
             }
         }
         let g = &self.core.geometry;
@@ -264,7 +289,12 @@ impl SimParams {
         if t.control_dt_s > 0.001 + 1e-12 {
             return Err(invalid("timing.control_dt_s", t.control_dt_s, "control ticks must run at ≥ 1 kHz"));
         }
-        for (name, v) in [("timing.ticks_per_step", t.ticks_per_step), ("timing.physics_substeps", t.physics_substeps), ("timing.solver_iterations", t.solver_iterations), ("timing.solver_pgs_iterations", t.solver_pgs_iterations)] {
+        for (name, v) in [
+            ("timing.ticks_per_step", t.ticks_per_step),
+            ("timing.physics_substeps", t.physics_substeps),
+            ("timing.solver_iterations", t.solver_iterations),
+            ("timing.solver_pgs_iterations", t.solver_pgs_iterations),
+        ] {
             if v == 0 || v > 1000 {
                 return Err(invalid(name, v as f64, "must be in 1..=1000"));
             }
@@ -306,7 +336,13 @@ mod tests {
         }
         assert_eq!(ObjectShape::parse("capsule").unwrap(), ObjectShape::Capsule);
         assert!(ObjectShape::parse("Capsule").is_err());
-        assert_eq!(toml::to_string(&ObjectParams { shape: ObjectShape::Capsule, ..Default::default() }).unwrap().lines().next(), Some("shape = \"capsule\""));
+        assert_eq!(
+            toml::to_string(&ObjectParams { shape: ObjectShape::Capsule, ..Default::default() })
+                .unwrap()
+                .lines()
+                .next(),
+            Some("shape = \"capsule\"")
+        );
     }
 
     #[test]
@@ -314,7 +350,8 @@ mod tests {
         // Old configurations (without the new keys) still parse, to the old behaviour.
         let p = SimParams::from_toml_str("[scene]\nthumb_pad_friction = 0.9\n[scene.object]\nsize_m = 0.01").unwrap();
         assert_eq!((p.scene.object.yaw_rad, p.scene.thumb_pad_tilt_rad), (0.0, [0.0, 0.0]));
-        let p = SimParams::from_toml_str("[scene]\nthumb_pad_tilt_rad = [0.1, -0.2]\n[scene.object]\nyaw_rad = 0.7").unwrap();
+        let p = SimParams::from_toml_str("[scene]\nthumb_pad_tilt_rad = [0.1, -0.2]\n[scene.object]\nyaw_rad = 0.7")
+            .unwrap();
         assert_eq!((p.scene.object.yaw_rad, p.scene.thumb_pad_tilt_rad), (0.7, [0.1, -0.2]));
         let mut p = SimParams::default();
         p.scene.object.yaw_rad = f64::NAN;

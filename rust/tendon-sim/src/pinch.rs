@@ -34,7 +34,11 @@ impl ScriptedPinch {
         let p = sim.params();
         let top = r.object_position[2] + crate::scene::object_half_height(p.scene.object.shape, p.scene.object.size_m);
         let x_d = Vector3::new(r.object_position[0], r.object_position[1], top + p.scene.tip_pad_radius_m - 0.002);
-        Self { grip_force_n, targets: CartesianTargets { x_d, xdot_d: Vector3::zeros(), f_d: Vector3::zeros() }, phase: PinchPhase::Approach }
+        Self {
+            grip_force_n,
+            targets: CartesianTargets { x_d, xdot_d: Vector3::zeros(), f_d: Vector3::zeros() },
+            phase: PinchPhase::Approach,
+        }
     }
 
     /// Updates the targets from the readouts; returns them.

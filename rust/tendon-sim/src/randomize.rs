@@ -142,7 +142,9 @@ impl PlantError {
         p.core.actuation.spring.progressive_n_per_m2 *= self.tendon_stiffness_scale;
         p.core.tension.pretension_n *= self.pretension_scale;
         let r = &mut p.core.routing.radii;
-        for (v, k) in [&mut r.r1_m, &mut r.r2_m, &mut r.r3_m, &mut r.r4_m, &mut r.r5_m].into_iter().zip(self.routing_radii_scale) {
+        for (v, k) in
+            [&mut r.r1_m, &mut r.r2_m, &mut r.r3_m, &mut r.r4_m, &mut r.r5_m].into_iter().zip(self.routing_radii_scale)
+        {
             *v *= k;
         }
         let mean = self.routing_radii_scale.iter().sum::<f64>() / 5.0;
@@ -392,7 +394,15 @@ mod tests {
             assert!(a == b, "the rng a task draws from afterwards is in the same state");
             // `sample` = `sample_with` on stream 0, then the conditions: the old fields as before.
             let c = all_ranges().sample(&p, seed);
-            assert_eq!(EpisodeConfig { object: ObjectParams { yaw_rad: 0.0, ..c.object }, thumb_pad: ea.thumb_pad, plant_error: ea.plant_error, ..c }, ea);
+            assert_eq!(
+                EpisodeConfig {
+                    object: ObjectParams { yaw_rad: 0.0, ..c.object },
+                    thumb_pad: ea.thumb_pad,
+                    plant_error: ea.plant_error,
+                    ..c
+                },
+                ea
+            );
         }
     }
 
@@ -402,8 +412,14 @@ mod tests {
         let nominal = EpisodeConfig::nominal(&p);
         assert_eq!(RandomizationParams::default().sample(&p, 3), nominal);
         let e = old_ranges().sample(&p, 3);
-        assert_eq!((e.object.yaw_rad, e.thumb_pad, e.plant_error), (0.0, PadPose::nominal(&p.scene), PlantError::default()));
-        assert_eq!(nominal.thumb_pad, PadPose { offset_m: [0.0; 3], tilt_rad: [0.0; 2], friction: p.scene.thumb_pad_friction });
+        assert_eq!(
+            (e.object.yaw_rad, e.thumb_pad, e.plant_error),
+            (0.0, PadPose::nominal(&p.scene), PlantError::default())
+        );
+        assert_eq!(
+            nominal.thumb_pad,
+            PadPose { offset_m: [0.0; 3], tilt_rad: [0.0; 2], friction: p.scene.thumb_pad_friction }
+        );
         // Applying the nominal episode changes no parameter.
         assert_eq!(nominal.apply(&p), p);
         assert_eq!(PlantError::default().apply(&p), p);
@@ -445,18 +461,27 @@ mod tests {
     fn randomize_enabling_one_condition_changes_no_other_draw() {
         let p = SimParams::default();
         let base = old_ranges();
-        let pad = RandomizationParams { thumb_pad_offset_m: Some([-0.002, 0.002]), thumb_pad_tilt_rad: Some([-0.2, 0.2]), ..base.clone() };
+        let pad = RandomizationParams {
+            thumb_pad_offset_m: Some([-0.002, 0.002]),
+            thumb_pad_tilt_rad: Some([-0.2, 0.2]),
+            ..base.clone()
+        };
         let with_yaw = RandomizationParams { object_yaw_rad: Some([-0.5, 0.5]), ..pad.clone() };
         for seed in 0..20 {
             let (a, b) = (pad.sample(&p, seed), with_yaw.sample(&p, seed));
             assert_eq!(a.thumb_pad, b.thumb_pad, "the pad draws do not depend on the yaw");
-            assert_eq!(EpisodeConfig { object: ObjectParams { yaw_rad: 0.0, ..b.object }, ..b }, a, "nor does anything else");
+            assert_eq!(
+                EpisodeConfig { object: ObjectParams { yaw_rad: 0.0, ..b.object }, ..b },
+                a,
+                "nor does anything else"
+            );
             assert_eq!(base.sample(&p, seed).object, a.object);
             // Each condition alone draws what it draws with all the others on.
             let all = all_ranges().sample(&p, seed);
             assert_eq!(b.object.yaw_rad, all.object.yaw_rad);
             assert_eq!(a.thumb_pad.tilt_rad, all.thumb_pad.tilt_rad);
-            let stiff = RandomizationParams { plant_tendon_stiffness_scale: Some([0.7, 1.3]), ..Default::default() }.sample(&p, seed);
+            let stiff = RandomizationParams { plant_tendon_stiffness_scale: Some([0.7, 1.3]), ..Default::default() }
+                .sample(&p, seed);
             assert_eq!(stiff.plant_error.tendon_stiffness_scale, all.plant_error.tendon_stiffness_scale);
         }
     }
@@ -470,24 +495,37 @@ mod tests {
         let q = e.apply(&p);
         let top = p.scene.thumb_pad_top_m;
         assert_eq!(q.scene.thumb_pad_top_m, [top[0] + 0.001, top[1] - 0.002, top[2] + 0.0005]);
-        assert_eq!((q.scene.thumb_pad_tilt_rad, q.scene.thumb_pad_friction, q.scene.object.yaw_rad), ([0.1, -0.05], 0.7, 0.25));
+        assert_eq!(
+            (q.scene.thumb_pad_tilt_rad, q.scene.thumb_pad_friction, q.scene.object.yaw_rad),
+            ([0.1, -0.05], 0.7, 0.25)
+        );
         q.validate().unwrap();
     }
 
     #[test]
     fn randomize_plant_error_scales_each_radius_and_a_custom_matrix_by_the_mean() {
         let p = SimParams::default();
-        let e = PlantError { routing_radii_scale: [1.1, 0.9, 1.2, 0.8, 1.0], tendon_stiffness_scale: 0.5, pretension_scale: 0.75 };
+        let e = PlantError {
+            routing_radii_scale: [1.1, 0.9, 1.2, 0.8, 1.0],
+            tendon_stiffness_scale: 0.5,
+            pretension_scale: 0.75,
+        };
         let q = e.apply(&p);
         let (r, r0) = (q.core.routing.radii, p.core.routing.radii);
-        assert_eq!([r.r1_m, r.r2_m, r.r3_m, r.r4_m, r.r5_m], [r0.r1_m * 1.1, r0.r2_m * 0.9, r0.r3_m * 1.2, r0.r4_m * 0.8, r0.r5_m]);
+        assert_eq!(
+            [r.r1_m, r.r2_m, r.r3_m, r.r4_m, r.r5_m],
+            [r0.r1_m * 1.1, r0.r2_m * 0.9, r0.r3_m * 1.2, r0.r4_m * 0.8, r0.r5_m]
+        );
         assert_eq!(q.core.actuation.spring.stiffness_n_per_m, p.core.actuation.spring.stiffness_n_per_m * 0.5);
         assert_eq!(q.core.actuation.spring.progressive_n_per_m2, p.core.actuation.spring.progressive_n_per_m2 * 0.5);
         assert_eq!(q.core.tension.pretension_n, p.core.tension.pretension_n * 0.75);
         let mut c = p.clone();
         c.core.routing.custom_matrix_m = vec![vec![0.01, -0.02, 0.0, 0.005]; 2];
         let mean = (1.1 + 0.9 + 1.2 + 0.8 + 1.0) / 5.0;
-        assert_eq!(e.apply(&c).core.routing.custom_matrix_m, vec![vec![0.01 * mean, -0.02 * mean, 0.0, 0.005 * mean]; 2]);
+        assert_eq!(
+            e.apply(&c).core.routing.custom_matrix_m,
+            vec![vec![0.01 * mean, -0.02 * mean, 0.0, 0.005 * mean]; 2]
+        );
         let bad = PlantError { routing_radii_scale: [1.0, 1.0, 0.0, 1.0, 1.0], ..e };
         assert_eq!(field_of(bad.validate().unwrap_err()), "episode.plant_error.routing_radii_scale[2]");
         let bad = PlantError { pretension_scale: f64::NAN, ..e };

@@ -74,7 +74,11 @@ impl RapierPlant {
     /// Builds the scene at the start posture with every tendon at its pretension `f_t0` [N].
     pub fn new(params: &SimParams, routing: Routing, f_t0: &DVector<f64>) -> Result<Self, CoreError> {
         if routing.joints() != 4 {
-            return Err(CoreError::DimensionMismatch { quantity: "routing columns", expected: 4, got: routing.joints() });
+            return Err(CoreError::DimensionMismatch {
+                quantity: "routing columns",
+                expected: 4,
+                got: routing.joints(),
+            });
         }
         let (world, handles) = scene::build(&params.scene, &params.core.geometry, &params.timing)?;
         let q = DVector::from_column_slice(&params.scene.start_posture_rad);
@@ -232,7 +236,8 @@ impl RapierPlant {
 
     /// Kinetic energy of links and motors [J].
     pub fn kinetic_energy_j(&self) -> f64 {
-        sensing::links_kinetic_energy(&self.world, &self.handles) + 0.5 * self.actuation.motor.inertia_kgm2 * self.theta_dot.norm_squared()
+        sensing::links_kinetic_energy(&self.world, &self.handles)
+            + 0.5 * self.actuation.motor.inertia_kgm2 * self.theta_dot.norm_squared()
     }
 
     /// Joint torques τ = Rᵀf_t (2) acting now [N·m].
@@ -270,7 +275,10 @@ impl RapierPlant {
         for i in 0..4 {
             let [lo, hi] = self.limits[i];
             let q = self.q[i];
-            if !q.is_finite() || q < lo - self.failure.joint_limit_excess_rad || q > hi + self.failure.joint_limit_excess_rad {
+            if !q.is_finite()
+                || q < lo - self.failure.joint_limit_excess_rad
+                || q > hi + self.failure.joint_limit_excess_rad
+            {
                 return diverged("q", i, q);
             }
             if !self.qdot[i].is_finite() || self.qdot[i].abs() > self.failure.max_joint_speed_rad_s {
@@ -294,19 +302,32 @@ impl RapierPlant {
 
 fn check_finite(field: &str, v: [f64; 3]) -> Result<(), CoreError> {
     match v.iter().find(|x| !x.is_finite()) {
-        Some(x) => Err(CoreError::InvalidParameter { field: field.into(), value: x.to_string(), reason: "must be finite".into() }),
+        Some(x) => Err(CoreError::InvalidParameter {
+            field: field.into(),
+            value: x.to_string(),
+            reason: "must be finite".into(),
+        }),
         None => Ok(()),
     }
 }
 
 impl Plant for RapierPlant {
     fn measure(&self) -> Measurement {
-        Measurement { q: self.q.clone(), qdot: self.qdot.clone(), tendon_forces: self.f_t.clone(), motor_velocity: self.theta_dot.clone(), tip_force: self.contact.force_n }
+        Measurement {
+            q: self.q.clone(),
+            qdot: self.qdot.clone(),
+            tendon_forces: self.f_t.clone(),
+            motor_velocity: self.theta_dot.clone(),
+            tip_force: self.contact.force_n,
+        }
     }
 
     /// Copies into `out`'s vectors when their lengths match (every tick of a step): no allocation.
     fn measure_into(&self, out: &mut Measurement) {
-        let fits = out.q.len() == self.q.len() && out.qdot.len() == self.qdot.len() && out.tendon_forces.len() == self.f_t.len() && out.motor_velocity.len() == self.theta_dot.len();
+        let fits = out.q.len() == self.q.len()
+            && out.qdot.len() == self.qdot.len()
+            && out.tendon_forces.len() == self.f_t.len()
+            && out.motor_velocity.len() == self.theta_dot.len();
         if !fits {
             *out = self.measure();
             return;

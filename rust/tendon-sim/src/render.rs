@@ -42,12 +42,12 @@ const MAX_TOI_M: f64 = 100.0;
 /// Base colour of a part: distinct hues, so that shading (a brightness scale) keeps them apart.
 pub fn base_colour(part: Part) -> [u8; 3] {
     match part {
-        Part::Palm => [150, 90, 200],      // purple
-        Part::Finger => [70, 130, 220],    // blue
-        Part::FingerTip => [225, 55, 55],  // red
-        Part::ThumbPad => [60, 185, 80],   // green
-        Part::Object => [240, 200, 40],    // yellow
-        Part::Support => [235, 135, 40],   // orange
+        Part::Palm => [150, 90, 200],     // purple
+        Part::Finger => [70, 130, 220],   // blue
+        Part::FingerTip => [225, 55, 55], // red
+        Part::ThumbPad => [60, 185, 80],  // green
+        Part::Object => [240, 200, 40],   // yellow
+        Part::Support => [235, 135, 40],  // orange
     }
 }
 
@@ -104,7 +104,10 @@ impl Camera {
         if !(eye.is_finite() && target.is_finite() && up.is_finite()) {
             return None;
         }
-        if !(self.vertical_fov_rad.is_finite() && self.vertical_fov_rad > 0.0 && self.vertical_fov_rad < std::f64::consts::PI) {
+        if !(self.vertical_fov_rad.is_finite()
+            && self.vertical_fov_rad > 0.0
+            && self.vertical_fov_rad < std::f64::consts::PI)
+        {
             return None;
         }
         let forward = (target - eye).try_normalize()?;
@@ -162,14 +165,23 @@ fn check_size(field: &str, value: usize) -> Result<(), CoreError> {
     if (1..=MAX_IMAGE_SIZE).contains(&value) {
         Ok(())
     } else {
-        Err(CoreError::InvalidParameter { field: field.into(), value: value.to_string(), reason: format!("must be in 1..={MAX_IMAGE_SIZE} pixels") })
+        Err(CoreError::InvalidParameter {
+            field: field.into(),
+            value: value.to_string(),
+            reason: format!("must be in 1..={MAX_IMAGE_SIZE} pixels"),
+        })
     }
 }
 
 /// Whether every enabled collider has a leaf in the broad phase's BVH (false for a world that
 /// was never stepped, or one with colliders added or re-enabled since its last step).
 fn bvh_covers_enabled_colliders(world: &World) -> bool {
-    let qp = world.broad_phase.as_query_pipeline(world.narrow_phase.query_dispatcher(), &world.bodies, &world.colliders, QueryFilter::default());
+    let qp = world.broad_phase.as_query_pipeline(
+        world.narrow_phase.query_dispatcher(),
+        &world.bodies,
+        &world.colliders,
+        QueryFilter::default(),
+    );
     world.colliders.iter().all(|(h, co)| !co.is_enabled() || qp.bvh.leaf_node(h.into_raw_parts().0).is_some())
 }
 
@@ -181,19 +193,36 @@ fn bvh_covers_enabled_colliders(world: &World) -> bool {
 /// # Errors
 /// [`CoreError::InvalidParameter`] for a `width` or `height` outside 1..=[`MAX_IMAGE_SIZE`]
 /// (field `width` / `height`) or a degenerate camera (field `camera`).
-pub fn render(world: &World, handles: &Handles, camera: &Camera, width: usize, height: usize) -> Result<Image, CoreError> {
+pub fn render(
+    world: &World,
+    handles: &Handles,
+    camera: &Camera,
+    width: usize,
+    height: usize,
+) -> Result<Image, CoreError> {
     check_size("width", width)?;
     check_size("height", height)?;
     let basis = camera.basis().ok_or_else(|| CoreError::InvalidParameter {
         field: "camera".into(),
         value: format!("{camera:?}"),
-        reason: "needs finite values, eye != target, up not parallel to the view direction and 0 < vertical_fov_rad < π".into(),
+        reason:
+            "needs finite values, eye != target, up not parallel to the view direction and 0 < vertical_fov_rad < π"
+                .into(),
     })?;
     if bvh_covers_enabled_colliders(world) {
         Ok(trace(world, handles, &basis, width, height))
     } else {
         let mut w = world.clone();
-        CollisionPipeline::new().step(w.params.prediction_distance(), &mut w.islands, &mut w.broad_phase, &mut w.narrow_phase, &mut w.bodies, &mut w.colliders, &(), &());
+        CollisionPipeline::new().step(
+            w.params.prediction_distance(),
+            &mut w.islands,
+            &mut w.broad_phase,
+            &mut w.narrow_phase,
+            &mut w.bodies,
+            &mut w.colliders,
+            &(),
+            &(),
+        );
         Ok(trace(&w, handles, &basis, width, height))
     }
 }
@@ -213,7 +242,12 @@ fn shade(base: [u8; 3], normal: Vector, dir: Vector, towards_light: Vector) -> [
 fn trace(world: &World, handles: &Handles, basis: &Basis, width: usize, height: usize) -> Image {
     let enabled_only = |_: ColliderHandle, co: &Collider| co.is_enabled();
     let filter = QueryFilter::default().predicate(&enabled_only);
-    let qp = world.broad_phase.as_query_pipeline(world.narrow_phase.query_dispatcher(), &world.bodies, &world.colliders, filter);
+    let qp = world.broad_phase.as_query_pipeline(
+        world.narrow_phase.query_dispatcher(),
+        &world.bodies,
+        &world.colliders,
+        filter,
+    );
     let towards_light = TOWARDS_LIGHT.normalize();
     let mut rgb = Vec::with_capacity(3 * width * height);
     for j in 0..height {
@@ -221,7 +255,9 @@ fn trace(world: &World, handles: &Handles, basis: &Basis, width: usize, height: 
             let dir = basis.direction(i as f64 + 0.5, j as f64 + 0.5, width, height);
             let ray = Ray::new(basis.eye, dir);
             let colour = match qp.cast_ray_and_get_normal(&ray, MAX_TOI_M, true) {
-                Some((h, hit)) => shade(part_of(handles, h).map_or(UNKNOWN, base_colour), hit.normal, dir, towards_light),
+                Some((h, hit)) => {
+                    shade(part_of(handles, h).map_or(UNKNOWN, base_colour), hit.normal, dir, towards_light)
+                }
                 None => BACKGROUND,
             };
             rgb.extend_from_slice(&colour);
@@ -324,7 +360,12 @@ mod tests {
         let (world2, handles2) = stepped();
         let after = render(&world2, &handles2, &cam, 64, 64).unwrap();
         // One step moves the finger by micrometres: shading may change by a level, classes not.
-        let differing = fresh.rgb.chunks(3).zip(after.rgb.chunks(3)).filter(|(a, b)| class([a[0], a[1], a[2]]) != class([b[0], b[1], b[2]])).count();
+        let differing = fresh
+            .rgb
+            .chunks(3)
+            .zip(after.rgb.chunks(3))
+            .filter(|(a, b)| class([a[0], a[1], a[2]]) != class([b[0], b[1], b[2]]))
+            .count();
         assert!(differing <= 2, "{differing} pixels changed class");
         assert_eq!(class_at(&fresh, &cam, centre(&world2, handles2.object_collider)), Some(Part::Object));
         assert_eq!(class_at(&fresh, &cam, centre(&world2, handles2.tip_collider)), Some(Part::FingerTip));
@@ -333,7 +374,10 @@ mod tests {
     #[test]
     fn render_bvh_exists_only_after_a_step() {
         let (mut world, _) = built();
-        assert!(!bvh_covers_enabled_colliders(&world), "a fresh world already has a BVH: the clone fallback is dead code");
+        assert!(
+            !bvh_covers_enabled_colliders(&world),
+            "a fresh world already has a BVH: the clone fallback is dead code"
+        );
         world.step(&mut PhysicsPipeline::new());
         assert!(bvh_covers_enabled_colliders(&world));
     }
@@ -342,7 +386,8 @@ mod tests {
     fn render_sphere_object_is_visible() {
         let mut scene = SceneParams::default();
         scene.object.shape = crate::params::ObjectShape::Sphere;
-        let (mut world, handles) = crate::scene::build(&scene, &FingerGeometry::default(), &TimingParams::default()).unwrap();
+        let (mut world, handles) =
+            crate::scene::build(&scene, &FingerGeometry::default(), &TimingParams::default()).unwrap();
         world.step(&mut PhysicsPipeline::new());
         let cam = Camera::default();
         let img = render(&world, &handles, &cam, W, H).unwrap();
@@ -356,14 +401,16 @@ mod tests {
         scene.object.shape = crate::params::ObjectShape::Capsule;
         scene.object.yaw_rad = 0.3;
         scene.thumb_pad_tilt_rad = [0.1, -0.1];
-        let (mut world, handles) = crate::scene::build(&scene, &FingerGeometry::default(), &TimingParams::default()).unwrap();
+        let (mut world, handles) =
+            crate::scene::build(&scene, &FingerGeometry::default(), &TimingParams::default()).unwrap();
         world.step(&mut PhysicsPipeline::new());
         let cam = Camera::default();
         let img = render(&world, &handles, &cam, W, H).unwrap();
         let object = centre(&world, handles.object_collider);
         assert_eq!(class_at(&img, &cam, object), Some(Part::Object));
         // The capsule's long axis (local x, 4·size_m end to end): its caps are drawn too.
-        let cap = object + world.colliders.get(handles.object_collider).unwrap().position().rotation * Vector::new(0.018, 0.0, 0.0);
+        let cap = object
+            + world.colliders.get(handles.object_collider).unwrap().position().rotation * Vector::new(0.018, 0.0, 0.0);
         assert_eq!(class_at(&img, &cam, cap), Some(Part::Object));
         assert_eq!(class_at(&img, &cam, centre(&world, handles.tip_collider)), Some(Part::FingerTip));
     }
@@ -372,7 +419,8 @@ mod tests {
     fn render_miss_gives_background() {
         let (world, handles) = stepped();
         // Looking away from the scene.
-        let cam = Camera { eye_m: [0.0, 0.3, 0.0], target_m: [0.0, 1.0, 0.0], up: [0.0, 0.0, 1.0], vertical_fov_rad: 0.7 };
+        let cam =
+            Camera { eye_m: [0.0, 0.3, 0.0], target_m: [0.0, 1.0, 0.0], up: [0.0, 0.0, 1.0], vertical_fov_rad: 0.7 };
         let img = render(&world, &handles, &cam, 16, 8).unwrap();
         assert!(img.rgb.chunks(3).all(|c| c == BACKGROUND));
         // The default view's top-left corner is empty too (above the palm, behind the MCP).
@@ -391,8 +439,15 @@ mod tests {
             }
         }
         assert!(render(&world, &handles, &cam, 1, 1).is_ok());
-        let bad = Camera { up: [0.0, -1.0, 0.0], target_m: [0.09, 0.0, 0.0], eye_m: [0.09, 0.25, 0.0], vertical_fov_rad: 0.7 };
-        assert!(matches!(render(&world, &handles, &bad, 8, 8), Err(CoreError::InvalidParameter { ref field, .. }) if field == "camera"));
+        let bad = Camera {
+            up: [0.0, -1.0, 0.0],
+            target_m: [0.09, 0.0, 0.0],
+            eye_m: [0.09, 0.25, 0.0],
+            vertical_fov_rad: 0.7,
+        };
+        assert!(
+            matches!(render(&world, &handles, &bad, 8, 8), Err(CoreError::InvalidParameter { ref field, .. }) if field == "camera")
+        );
         assert_eq!(bad.project([0.0; 3], 8, 8), None);
         assert_eq!(cam.project([0.0; 3], 0, 8), None);
         // Behind the camera.

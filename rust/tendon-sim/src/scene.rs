@@ -144,11 +144,19 @@ pub fn extent_along(shape: &SharedShape, rotation: Rotation, dir: Vector) -> Opt
 }
 
 fn unwrap_joint(h: Option<MultibodyJointHandle>) -> Result<MultibodyJointHandle, CoreError> {
-    h.ok_or_else(|| CoreError::InvalidParameter { field: "scene".into(), value: "multibody".into(), reason: "rapier rejected the finger's joint topology".into() })
+    h.ok_or_else(|| CoreError::InvalidParameter {
+        field: "scene".into(),
+        value: "multibody".into(),
+        reason: "rapier rejected the finger's joint topology".into(),
+    })
 }
 
 /// Builds the world at the start posture.
-pub fn build(scene: &SceneParams, geometry: &FingerGeometry, timing: &TimingParams) -> Result<(World, Handles), CoreError> {
+pub fn build(
+    scene: &SceneParams,
+    geometry: &FingerGeometry,
+    timing: &TimingParams,
+) -> Result<(World, Handles), CoreError> {
     let mut params = IntegrationParameters {
         dt: timing.control_dt_s / timing.physics_substeps as f64,
         num_solver_iterations: timing.solver_iterations,
@@ -165,8 +173,10 @@ pub fn build(scene: &SceneParams, geometry: &FingerGeometry, timing: &TimingPara
     // No CCD: the object has it off and the finger links move < 1 mm per 1 ms step; rapier's
     // automatic fast-body CCD pass still cost ~1.5 % of a step (callgrind) for nothing.
     params.max_ccd_substeps = 0;
-    params.static_contact_softness = SpringCoefficients { natural_frequency: timing.static_contact_hz, damping_ratio: timing.contact_damping_ratio };
-    params.contact_softness = SpringCoefficients { natural_frequency: timing.contact_hz, damping_ratio: timing.contact_damping_ratio };
+    params.static_contact_softness =
+        SpringCoefficients { natural_frequency: timing.static_contact_hz, damping_ratio: timing.contact_damping_ratio };
+    params.contact_softness =
+        SpringCoefficients { natural_frequency: timing.contact_hz, damping_ratio: timing.contact_damping_ratio };
     let mut w = World {
         gravity: arr(scene.gravity_m_per_s2),
         params,
@@ -186,7 +196,9 @@ pub fn build(scene: &SceneParams, geometry: &FingerGeometry, timing: &TimingPara
 
     let palm = w.bodies.insert(RigidBodyBuilder::fixed());
     let c = w.colliders.insert_with_parent(
-        ColliderBuilder::cuboid(0.025, 0.03, 0.012).translation(Vector::new(-0.03, 0.0, 0.0)).collision_groups(InteractionGroups::new(PALM, Group::NONE, InteractionTestMode::And)),
+        ColliderBuilder::cuboid(0.025, 0.03, 0.012)
+            .translation(Vector::new(-0.03, 0.0, 0.0))
+            .collision_groups(InteractionGroups::new(PALM, Group::NONE, InteractionTestMode::And)),
         palm,
         &mut w.bodies,
     );
@@ -195,7 +207,12 @@ pub fn build(scene: &SceneParams, geometry: &FingerGeometry, timing: &TimingPara
     // Links. Their initial poses are irrelevant: multibody forward kinematics sets them.
     let [l1, l2, l3] = geometry.link_lengths_m;
     let r = scene.link_radius_m;
-    let ab = w.bodies.insert(RigidBodyBuilder::dynamic().can_sleep(false).additional_mass_properties(MassProperties::new(Vector::ZERO, scene.link_masses_kg[0], Vector::splat(1e-8))));
+    let ab =
+        w.bodies.insert(RigidBodyBuilder::dynamic().can_sleep(false).additional_mass_properties(MassProperties::new(
+            Vector::ZERO,
+            scene.link_masses_kg[0],
+            Vector::splat(1e-8),
+        )));
     let mut links = vec![ab];
     let mut tip_collider = ColliderHandle::invalid();
     for (k, len) in [l1, l2, l3].into_iter().enumerate() {
@@ -206,14 +223,21 @@ pub fn build(scene: &SceneParams, geometry: &FingerGeometry, timing: &TimingPara
         let mass = scene.link_masses_kg[k + 1];
         let capsule_mass = if is_distal { 0.7 * mass } else { mass };
         let c = w.colliders.insert_with_parent(
-            ColliderBuilder::capsule_from_endpoints(Vector::ZERO, Vector::new(end, 0.0, 0.0), r).mass(capsule_mass).friction(scene.finger_friction).collision_groups(finger_groups),
+            ColliderBuilder::capsule_from_endpoints(Vector::ZERO, Vector::new(end, 0.0, 0.0), r)
+                .mass(capsule_mass)
+                .friction(scene.finger_friction)
+                .collision_groups(finger_groups),
             b,
             &mut w.bodies,
         );
         parts.push((c, Part::Finger));
         if is_distal {
             tip_collider = w.colliders.insert_with_parent(
-                ColliderBuilder::ball(scene.tip_pad_radius_m).translation(Vector::new(len, 0.0, 0.0)).mass(mass - capsule_mass).friction(scene.finger_friction).collision_groups(finger_groups),
+                ColliderBuilder::ball(scene.tip_pad_radius_m)
+                    .translation(Vector::new(len, 0.0, 0.0))
+                    .mass(mass - capsule_mass)
+                    .friction(scene.finger_friction)
+                    .collision_groups(finger_groups),
                 b,
                 &mut w.bodies,
             );
@@ -231,7 +255,10 @@ pub fn build(scene: &SceneParams, geometry: &FingerGeometry, timing: &TimingPara
     let mut joints = Vec::with_capacity(4);
     for i in 0..4 {
         let [lo, hi] = geometry.joint_limits_rad[i];
-        let j = RevoluteJointBuilder::new(axes_local[i]).local_anchor1(anchors[i]).local_anchor2(Vector::ZERO).limits([lo, hi]);
+        let j = RevoluteJointBuilder::new(axes_local[i])
+            .local_anchor1(anchors[i])
+            .local_anchor2(Vector::ZERO)
+            .limits([lo, hi]);
         joints.push(unwrap_joint(w.multibody_joints.insert(parents[i], links[i], j, true))?);
     }
     let joints = [joints[0], joints[1], joints[2], joints[3]];
@@ -251,7 +278,10 @@ pub fn build(scene: &SceneParams, geometry: &FingerGeometry, timing: &TimingPara
     let pad_rot = thumb_pad_rotation(scene.thumb_pad_tilt_rad);
     let pad_body = w.bodies.insert(RigidBodyBuilder::fixed());
     let thumb_pad_collider = w.colliders.insert_with_parent(
-        ColliderBuilder::cuboid(he[0], he[1], he[2]).position(Pose::from_parts(top + pad_rot * (-Vector::Z * he[2]), pad_rot)).friction(scene.thumb_pad_friction).collision_groups(world_groups),
+        ColliderBuilder::cuboid(he[0], he[1], he[2])
+            .position(Pose::from_parts(top + pad_rot * (-Vector::Z * he[2]), pad_rot))
+            .friction(scene.thumb_pad_friction)
+            .collision_groups(world_groups),
         pad_body,
         &mut w.bodies,
     );
@@ -263,12 +293,25 @@ pub fn build(scene: &SceneParams, geometry: &FingerGeometry, timing: &TimingPara
     let hz = object_half_height(o.shape, o.size_m);
     let object_start = top + pad_rot * Vector::new(o.offset_m[0], o.offset_m[1], hz);
     let object_rot = object_start_rotation(scene.thumb_pad_tilt_rad, o.yaw_rad);
-    let object = w.bodies.insert(RigidBodyBuilder::dynamic().pose(Pose::from_parts(object_start, object_rot)).can_sleep(false).ccd_enabled(false));
+    let object = w.bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .pose(Pose::from_parts(object_start, object_rot))
+            .can_sleep(false)
+            .ccd_enabled(false),
+    );
     let shape = object_shape(o.shape, o.size_m);
     let g = arr(scene.gravity_m_per_s2);
     let down = if g.length() > 0.0 { g / g.length() } else { -Vector::Y };
-    let extent_down = extent_along(&shape, object_rot, down).ok_or_else(|| CoreError::InvalidParameter { field: "scene.object.shape".into(), value: format!("{:?}", o.shape), reason: "the shape has no support map".into() })?;
-    let object_collider = w.colliders.insert_with_parent(ColliderBuilder::new(shape).mass(o.mass_kg).friction(o.friction).collision_groups(world_groups), object, &mut w.bodies);
+    let extent_down = extent_along(&shape, object_rot, down).ok_or_else(|| CoreError::InvalidParameter {
+        field: "scene.object.shape".into(),
+        value: format!("{:?}", o.shape),
+        reason: "the shape has no support map".into(),
+    })?;
+    let object_collider = w.colliders.insert_with_parent(
+        ColliderBuilder::new(shape).mass(o.mass_kg).friction(o.friction).collision_groups(world_groups),
+        object,
+        &mut w.bodies,
+    );
     parts.push((object_collider, Part::Object));
 
     // Support: a plate under the object along gravity (none without gravity), touching the
@@ -287,7 +330,19 @@ pub fn build(scene: &SceneParams, geometry: &FingerGeometry, timing: &TimingPara
     );
     parts.push((support_collider, Part::Support));
 
-    let handles = Handles { palm, links, joints, axes_local, tip_collider, thumb_pad_collider, object, object_collider, support_collider, parts, object_start };
+    let handles = Handles {
+        palm,
+        links,
+        joints,
+        axes_local,
+        tip_collider,
+        thumb_pad_collider,
+        object,
+        object_collider,
+        support_collider,
+        parts,
+        object_start,
+    };
     Ok((w, handles))
 }
 
@@ -297,7 +352,8 @@ mod tests {
     use super::*;
     use rapier3d_f64::parry::query;
 
-    const SHAPES: [ObjectShape; 4] = [ObjectShape::Sphere, ObjectShape::Box, ObjectShape::Cylinder, ObjectShape::Capsule];
+    const SHAPES: [ObjectShape; 4] =
+        [ObjectShape::Sphere, ObjectShape::Box, ObjectShape::Cylinder, ObjectShape::Capsule];
 
     fn scene_with(shape: ObjectShape, tilt_rad: [f64; 2], yaw_rad: f64) -> SceneParams {
         let mut s = SceneParams::default();
@@ -360,10 +416,18 @@ mod tests {
             let down = extent_along(&sh, Rotation::IDENTITY, -Vector::Y).unwrap();
             assert!((down - 0.01).abs() < 1e-15, "{shape:?}: {down}");
             let along = extent_along(&sh, Rotation::IDENTITY, Vector::X).unwrap();
-            assert!((along - if shape == ObjectShape::Capsule { 0.02 } else { 0.01 }).abs() < 1e-15, "{shape:?}: {along}");
+            assert!(
+                (along - if shape == ObjectShape::Capsule { 0.02 } else { 0.01 }).abs() < 1e-15,
+                "{shape:?}: {along}"
+            );
         }
         // A box rotated 45° about z reaches its half-diagonal along x.
-        let e = extent_along(&object_shape(ObjectShape::Box, 0.01), Rotation::from_rotation_z(std::f64::consts::FRAC_PI_4), Vector::X).unwrap();
+        let e = extent_along(
+            &object_shape(ObjectShape::Box, 0.01),
+            Rotation::from_rotation_z(std::f64::consts::FRAC_PI_4),
+            Vector::X,
+        )
+        .unwrap();
         assert!((e - 0.01 * 2f64.sqrt()).abs() < 1e-15);
     }
 
@@ -373,7 +437,11 @@ mod tests {
         let (w, h) = world_of(&scene_with(ObjectShape::Box, [0.0; 2], 0.4));
         let b = &w.bodies[h.object];
         assert!(angle(*b.rotation(), Rotation::from_rotation_z(0.4)) < 1e-12);
-        assert_eq!(b.translation(), w0.bodies[h0.object].translation(), "yaw about the normal leaves the start position");
+        assert_eq!(
+            b.translation(),
+            w0.bodies[h0.object].translation(),
+            "yaw about the normal leaves the start position"
+        );
         assert_eq!(h.object_start, b.translation());
     }
 

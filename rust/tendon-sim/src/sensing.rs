@@ -57,7 +57,11 @@ pub fn tip_contact(world: &World, handles: &Handles) -> ContactReading {
         }
     }
     let in_contact = weight > 0.0;
-    ContactReading { force_n: -to_na(received), point_m: if in_contact { to_na(point / weight) } else { Vector3::zeros() }, in_contact }
+    ContactReading {
+        force_n: -to_na(received),
+        point_m: if in_contact { to_na(point / weight) } else { Vector3::zeros() },
+        in_contact,
+    }
 }
 
 /// Joint angles and velocities of the multibody [rad], [rad/s].

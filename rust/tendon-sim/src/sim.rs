@@ -192,7 +192,12 @@ pub struct Sim {
 /// The controller from `params` (its nominal model) and the plant from `params` with
 /// `plant_error` applied: its own routing, spring and pretension. Without an error both models
 /// are computed the same way and are bit-identical.
-fn build(params: &SimParams, plant_error: &PlantError, law: Law, kind: PlantKind) -> Result<(Controller, AnyPlant), CoreError> {
+fn build(
+    params: &SimParams,
+    plant_error: &PlantError,
+    law: Law,
+    kind: PlantKind,
+) -> Result<(Controller, AnyPlant), CoreError> {
     params.validate()?;
     plant_error.validate()?;
     let controller = Controller::new(&params.core, law)?;
@@ -206,7 +211,14 @@ fn build(params: &SimParams, plant_error: &PlantError, law: Law, kind: PlantKind
         PlantKind::PaperFree | PlantKind::PaperClamped => {
             let k = if kind == PlantKind::PaperFree { PaperPlantKind::Free } else { PaperPlantKind::Clamped };
             let q0 = DVector::from_column_slice(&plant_params.scene.start_posture_rad);
-            AnyPlant::Paper(Box::new(PaperPlant::new(k, routing, *controller.kinematics(), plant_params.core.actuation, q0, f_t0)?))
+            AnyPlant::Paper(Box::new(PaperPlant::new(
+                k,
+                routing,
+                *controller.kinematics(),
+                plant_params.core.actuation,
+                q0,
+                f_t0,
+            )?))
         }
     };
     Ok((controller, plant))
@@ -214,11 +226,30 @@ fn build(params: &SimParams, plant_error: &PlantError, law: Law, kind: PlantKind
 
 impl Sim {
     /// Validates everything and builds the nominal episode.
-    pub fn new(params: SimParams, randomization: RandomizationParams, law: Law, kind: PlantKind) -> Result<Self, CoreError> {
+    pub fn new(
+        params: SimParams,
+        randomization: RandomizationParams,
+        law: Law,
+        kind: PlantKind,
+    ) -> Result<Self, CoreError> {
         randomization.validate()?;
         let (controller, plant) = build(&params, &PlantError::default(), law, kind)?;
         let episode = EpisodeConfig::nominal(&params);
-        Ok(Self { params: params.clone(), base: params, randomization, law, kind, controller, plant, episode, tick: 0, last: None, record: false, failed: None, frozen: None })
+        Ok(Self {
+            params: params.clone(),
+            base: params,
+            randomization,
+            law,
+            kind,
+            controller,
+            plant,
+            episode,
+            tick: 0,
+            last: None,
+            record: false,
+            failed: None,
+            frozen: None,
+        })
     }
 
     /// Draws an episode from `seed` and resets to it.
@@ -320,7 +351,11 @@ impl Sim {
     fn rapier_mut(&mut self) -> Result<&mut RapierPlant, CoreError> {
         match &mut self.plant {
             AnyPlant::Rapier(p) => Ok(p),
-            AnyPlant::Paper(_) => Err(CoreError::InvalidParameter { field: "plant".into(), value: self.kind.as_str().into(), reason: "only the rapier plant has an object to disturb".into() }),
+            AnyPlant::Paper(_) => Err(CoreError::InvalidParameter {
+                field: "plant".into(),
+                value: self.kind.as_str().into(),
+                reason: "only the rapier plant has an object to disturb".into(),
+            }),
         }
     }
 
@@ -337,7 +372,14 @@ impl Sim {
         let (f_lo, f_hi) = (self.params.core.tension.f_min_n, self.params.core.tension.f_max_n);
         let n = self.params.timing.ticks_per_step;
         let m = self.controller.routing().tendons();
-        let mut out = StepOutput { ticks: 0, tension_saturated_ticks: 0, tendon_range_ticks: 0, torque_scaled_ticks: 0, peak_tendon_force_n: 0.0, trace: None };
+        let mut out = StepOutput {
+            ticks: 0,
+            tension_saturated_ticks: 0,
+            tendon_range_ticks: 0,
+            torque_scaled_ticks: 0,
+            peak_tendon_force_n: 0.0,
+            trace: None,
+        };
         let mut trace = self.record.then(|| TickTrace {
             q: Vec::with_capacity(4 * n),
             tau: Vec::with_capacity(4 * n),
@@ -359,7 +401,10 @@ impl Sim {
             }
             // Trace rows are the state each tick starts from, with the command issued on it.
             let tip = if trace.is_some() { Some(self.tip_state().0) } else { None };
-            let result = self.controller.compute(&meas, targets, dt).and_then(|cmd| self.plant.advance(&cmd.tau_m, dt, self.tick).map(|_| cmd));
+            let result = self
+                .controller
+                .compute(&meas, targets, dt)
+                .and_then(|cmd| self.plant.advance(&cmd.tau_m, dt, self.tick).map(|_| cmd));
             let cmd = match result {
                 Ok(cmd) => cmd,
                 Err(e) => {
@@ -423,8 +468,20 @@ impl Sim {
         let a4 = |v: &DVector<f64>| [v[0], v[1], v[2], v[3]];
         let a3 = |v: &Vector3<f64>| [v.x, v.y, v.z];
         let (theta, contact_point, in_contact, object, support) = match &self.plant {
-            AnyPlant::Rapier(p) => (p.motor_angles().as_slice().to_vec(), a3(&p.contact().point_m), p.contact().in_contact, p.object_state(), p.support_enabled()),
-            AnyPlant::Paper(p) => (p.motor_angles().as_slice().to_vec(), [0.0; 3], false, ([0.0; 3], [1.0, 0.0, 0.0, 0.0], [0.0; 3], [0.0; 3]), false),
+            AnyPlant::Rapier(p) => (
+                p.motor_angles().as_slice().to_vec(),
+                a3(&p.contact().point_m),
+                p.contact().in_contact,
+                p.object_state(),
+                p.support_enabled(),
+            ),
+            AnyPlant::Paper(p) => (
+                p.motor_angles().as_slice().to_vec(),
+                [0.0; 3],
+                false,
+                ([0.0; 3], [1.0, 0.0, 0.0, 0.0], [0.0; 3], [0.0; 3]),
+                false,
+            ),
         };
         Readouts {
             time_s: self.tick as f64 * self.params.timing.control_dt_s,
@@ -452,8 +509,14 @@ impl Sim {
     /// Renders the scene (rapier plant only) with the default camera.
     pub fn render(&self, width: usize, height: usize) -> Result<crate::render::Image, CoreError> {
         match &self.plant {
-            AnyPlant::Rapier(p) => crate::render::render(p.world(), p.handles(), &crate::render::Camera::default(), width, height),
-            AnyPlant::Paper(_) => Err(CoreError::InvalidParameter { field: "plant".into(), value: self.kind.as_str().into(), reason: "only the rapier plant has a scene to render".into() }),
+            AnyPlant::Rapier(p) => {
+                crate::render::render(p.world(), p.handles(), &crate::render::Camera::default(), width, height)
+            }
+            AnyPlant::Paper(_) => Err(CoreError::InvalidParameter {
+                field: "plant".into(),
+                value: self.kind.as_str().into(),
+                reason: "only the rapier plant has a scene to render".into(),
+            }),
         }
     }
 
@@ -477,7 +540,11 @@ impl Sim {
     /// Refuses to save a diverged sim: its state is invalid until a reset.
     pub fn check_saveable(&self) -> Result<(), CoreError> {
         match &self.failed {
-            Some(e) => Err(CoreError::InvalidParameter { field: "snapshot".into(), value: e.to_string(), reason: "a diverged simulation cannot be saved; reset it first".into() }),
+            Some(e) => Err(CoreError::InvalidParameter {
+                field: "snapshot".into(),
+                value: e.to_string(),
+                reason: "a diverged simulation cannot be saved; reset it first".into(),
+            }),
             None => Ok(()),
         }
     }
@@ -495,7 +562,11 @@ mod tests {
     use crate::params::ObjectShape;
     use tendon_core::{DavidRadii, JointLaw, JointTargets};
 
-    const ERROR: PlantError = PlantError { routing_radii_scale: [1.1, 0.9, 1.05, 0.95, 1.2], tendon_stiffness_scale: 0.8, pretension_scale: 0.9 };
+    const ERROR: PlantError = PlantError {
+        routing_radii_scale: [1.1, 0.9, 1.05, 0.95, 1.2],
+        tendon_stiffness_scale: 0.8,
+        pretension_scale: 0.9,
+    };
 
     fn sim_with(params: SimParams, kind: PlantKind) -> Sim {
         Sim::new(params, RandomizationParams::default(), Law::Joint(JointLaw::Torque), kind).unwrap()
@@ -541,7 +612,13 @@ mod tests {
         let plant = sim.rapier().unwrap();
         let r0 = p.core.routing.radii;
         let [k1, k2, k3, k4, k5] = ERROR.routing_radii_scale;
-        let scaled = DavidRadii { r1_m: r0.r1_m * k1, r2_m: r0.r2_m * k2, r3_m: r0.r3_m * k3, r4_m: r0.r4_m * k4, r5_m: r0.r5_m * k5 };
+        let scaled = DavidRadii {
+            r1_m: r0.r1_m * k1,
+            r2_m: r0.r2_m * k2,
+            r3_m: r0.r3_m * k3,
+            r4_m: r0.r4_m * k4,
+            r5_m: r0.r5_m * k5,
+        };
         assert_eq!(*plant.routing().matrix(), scaled.matrix8(), "each radius scaled by its own factor");
         assert_ne!(plant.routing().matrix(), nominal.matrix());
         // Springs: the plant's scaled, the controller's (the episode's params) nominal.
@@ -610,7 +687,12 @@ mod tests {
         sim.apply_object_impulse(impulse).unwrap();
         let after = object_momentum(&sim);
         for i in 0..3 {
-            assert!((after[i] - before[i] - impulse[i]).abs() <= 1e-15, "axis {i}: {} vs {}", after[i] - before[i], impulse[i]);
+            assert!(
+                (after[i] - before[i] - impulse[i]).abs() <= 1e-15,
+                "axis {i}: {} vs {}",
+                after[i] - before[i],
+                impulse[i]
+            );
         }
         // Free flight afterwards: nothing else acts on it (no gravity, no contact).
         let t = hold(&sim);
@@ -664,14 +746,27 @@ mod tests {
         let snap = sim.snapshot();
         let mut restored = sim_with(SimParams::default(), PlantKind::Rapier);
         restored.restore(&snap);
-        let run = |s: &mut Sim| (0..5).map(|_| { s.step(&t).unwrap(); s.readouts() }).collect::<Vec<_>>();
+        let run = |s: &mut Sim| {
+            (0..5)
+                .map(|_| {
+                    s.step(&t).unwrap();
+                    s.readouts()
+                })
+                .collect::<Vec<_>>()
+        };
         let reference = run(&mut sim);
         assert_eq!(from_bytes.rapier().unwrap().object_force(), [0.02, 0.15, -0.05]);
         assert_eq!(run(&mut from_bytes), reference);
         assert_eq!(run(&mut restored), reference);
         // And the force acts: without it the object stays on its support.
         let mut plain = sim_with(SimParams::default(), PlantKind::Rapier);
-        let r = (0..8).map(|_| { plain.step(&t).unwrap(); plain.readouts() }).last().unwrap();
+        let r = (0..8)
+            .map(|_| {
+                plain.step(&t).unwrap();
+                plain.readouts()
+            })
+            .last()
+            .unwrap();
         assert_ne!(r.object_position, reference[4].object_position);
     }
 
@@ -699,23 +794,33 @@ mod tests {
             plant_pretension_scale: Some([0.8, 1.2]),
             ..Default::default()
         };
-        let make = || Sim::new(SimParams::default(), r.clone(), Law::Joint(JointLaw::Torque), PlantKind::Rapier).unwrap();
+        let make =
+            || Sim::new(SimParams::default(), r.clone(), Law::Joint(JointLaw::Torque), PlantKind::Rapier).unwrap();
         let (mut a, mut b) = (make(), make());
         a.reset(7).unwrap();
         b.reset(7).unwrap();
         let e = *a.episode();
         assert_eq!(&e, b.episode());
         let scene = &a.params().scene;
-        assert_eq!((scene.thumb_pad_tilt_rad, scene.thumb_pad_friction, scene.object.yaw_rad), (e.thumb_pad.tilt_rad, e.thumb_pad.friction, e.object.yaw_rad));
+        assert_eq!(
+            (scene.thumb_pad_tilt_rad, scene.thumb_pad_friction, scene.object.yaw_rad),
+            (e.thumb_pad.tilt_rad, e.thumb_pad.friction, e.object.yaw_rad)
+        );
         let plant = a.rapier().unwrap();
         let pad = &plant.world().colliders[plant.handles().thumb_pad_collider];
         assert_eq!(pad.friction(), e.thumb_pad.friction);
         // (angle_between is an acos: resolves ~1e-8 rad.)
         assert!(pad.position().rotation.angle_between(crate::scene::thumb_pad_rotation(e.thumb_pad.tilt_rad)) < 1e-7);
         let obj = &plant.world().bodies[plant.handles().object];
-        assert!(obj.rotation().angle_between(crate::scene::object_start_rotation(e.thumb_pad.tilt_rad, e.object.yaw_rad)) < 1e-7);
+        assert!(
+            obj.rotation().angle_between(crate::scene::object_start_rotation(e.thumb_pad.tilt_rad, e.object.yaw_rad))
+                < 1e-7
+        );
         assert!(e.thumb_pad.tilt_rad.iter().all(|v| *v != 0.0) && e.object.yaw_rad != 0.0);
-        assert_eq!(plant.actuation().spring.stiffness_n_per_m, SimParams::default().core.actuation.spring.stiffness_n_per_m * e.plant_error.tendon_stiffness_scale);
+        assert_eq!(
+            plant.actuation().spring.stiffness_n_per_m,
+            SimParams::default().core.actuation.spring.stiffness_n_per_m * e.plant_error.tendon_stiffness_scale
+        );
         assert_eq!(a.controller().routing().matrix(), SimParams::default().core.routing().unwrap().matrix());
         let t = hold(&a);
         for _ in 0..5 {

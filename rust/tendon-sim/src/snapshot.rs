@@ -27,7 +27,8 @@ fn error(value: impl ToString, reason: impl Into<String>) -> CoreError {
 
 /// `value` (a `kind`, e.g. "Pinch") as snapshot bytes.
 pub fn to_bytes<T: Serialize>(kind: &str, value: &T) -> Result<Vec<u8>, CoreError> {
-    let header = Header { format: FORMAT.into(), version: VERSION, kind: kind.into(), writer: env!("CARGO_PKG_VERSION").into() };
+    let header =
+        Header { format: FORMAT.into(), version: VERSION, kind: kind.into(), writer: env!("CARGO_PKG_VERSION").into() };
     let mut out = postcard::to_allocvec(&header).map_err(|e| error(kind, e.to_string()))?;
     out.extend(postcard::to_allocvec(value).map_err(|e| error(kind, e.to_string()))?);
     Ok(out)
@@ -35,7 +36,8 @@ pub fn to_bytes<T: Serialize>(kind: &str, value: &T) -> Result<Vec<u8>, CoreErro
 
 /// The `kind` saved in `bytes` by [`to_bytes`] of this format version.
 pub fn from_bytes<T: DeserializeOwned>(kind: &str, bytes: &[u8]) -> Result<T, CoreError> {
-    let (header, rest): (Header, &[u8]) = postcard::take_from_bytes(bytes).map_err(|_| error("?", format!("not a {FORMAT} (no valid header)")))?;
+    let (header, rest): (Header, &[u8]) =
+        postcard::take_from_bytes(bytes).map_err(|_| error("?", format!("not a {FORMAT} (no valid header)")))?;
     if header.format != FORMAT {
         return Err(error(&header.format, format!("not a {FORMAT}")));
     }
@@ -61,9 +63,18 @@ mod tests {
         let bytes = to_bytes("Pair", &v).unwrap();
         let back: (f64, Vec<f64>) = from_bytes("Pair", &bytes).unwrap();
         assert_eq!(back.0.to_bits(), v.0.to_bits());
-        assert_eq!(back.1.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), v.1.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+        assert_eq!(
+            back.1.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            v.1.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+        );
         assert!(from_bytes::<(f64, Vec<f64>)>("Other", &bytes).is_err());
-        let old = postcard::to_allocvec(&Header { format: FORMAT.into(), version: 0, kind: "Pair".into(), writer: "0.0.1".into() }).unwrap();
+        let old = postcard::to_allocvec(&Header {
+            format: FORMAT.into(),
+            version: 0,
+            kind: "Pair".into(),
+            writer: "0.0.1".into(),
+        })
+        .unwrap();
         match from_bytes::<(f64, Vec<f64>)>("Pair", &old) {
             Err(CoreError::InvalidParameter { reason, .. }) => assert!(reason.contains("format version 0"), "{reason}"),
             other => panic!("{:?}", other.is_ok()),

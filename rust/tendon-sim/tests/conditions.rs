@@ -56,7 +56,10 @@ fn turning_a_condition_on_leaves_the_default_draws_as_they_were() {
     let hard = task(tier("hard", &ObjectParams::default()).expect("hard"));
     let sensing = task(tier("sensing", &ObjectParams::default()).expect("sensing"));
     for seed in 0..20 {
-        let (d, s) = (base.draw(seed, &PinchOptions::default()).expect("draw"), sensing.draw(seed, &PinchOptions::default()).expect("draw"));
+        let (d, s) = (
+            base.draw(seed, &PinchOptions::default()).expect("draw"),
+            sensing.draw(seed, &PinchOptions::default()).expect("draw"),
+        );
         // The sensing tier changes nothing of the scene or the target.
         assert_eq!((d.sim, d.target_force_n), (s.sim, s.target_force_n));
         // The hard tier draws its own values, but from its own streams: the default draws are
@@ -69,7 +72,11 @@ fn turning_a_condition_on_leaves_the_default_draws_as_they_were() {
 
 #[test]
 fn shapes_are_drawn_from_the_list_and_built_as_such() {
-    let mut t = task(PinchConfig { object_shapes: vec![ObjectShape::Sphere, ObjectShape::Capsule], object_size_range_m: [0.01, 0.01], ..Default::default() });
+    let mut t = task(PinchConfig {
+        object_shapes: vec![ObjectShape::Sphere, ObjectShape::Capsule],
+        object_size_range_m: [0.01, 0.01],
+        ..Default::default()
+    });
     let mut seen = Vec::new();
     for seed in 0..16 {
         reset(&mut t, seed);
@@ -107,7 +114,12 @@ fn the_yaw_turns_the_object_about_the_pinch_axis() {
 
 #[test]
 fn the_thumb_pad_pose_and_friction_are_drawn_and_applied() {
-    let c = PinchConfig { pad_offset_range_m: [-0.003, 0.003], pad_tilt_range_rad: [-0.1, 0.1], pad_friction_range: [0.5, 0.7], ..Default::default() };
+    let c = PinchConfig {
+        pad_offset_range_m: [-0.003, 0.003],
+        pad_tilt_range_rad: [-0.1, 0.1],
+        pad_friction_range: [0.5, 0.7],
+        ..Default::default()
+    };
     let mut t = task(c);
     let nominal = SimParams::default().scene.thumb_pad_top_m;
     for seed in 0..5 {
@@ -133,7 +145,12 @@ fn the_thumb_pad_pose_and_friction_are_drawn_and_applied() {
 
 #[test]
 fn the_force_profile_drives_the_observed_target_and_the_rules() {
-    let c = PinchConfig { force_profile_changes: [2, 2], force_profile_window_s: [0.2, 0.8], force_profile_ramp_range_s: [0.0, 0.3], ..Default::default() };
+    let c = PinchConfig {
+        force_profile_changes: [2, 2],
+        force_profile_window_s: [0.2, 0.8],
+        force_profile_ramp_range_s: [0.0, 0.3],
+        ..Default::default()
+    };
     let mut t = task(c);
     reset(&mut t, 4);
     let profile = t.episode().conditions.force_profile.clone();
@@ -151,18 +168,28 @@ fn the_force_profile_drives_the_observed_target_and_the_rules() {
     }
     // It ends on the last change's target and passed through the first's.
     assert_eq!(*targets.last().expect("steps"), profile[1].target_n);
-    assert!(targets.iter().any(|v| (*v - profile[0].target_n).abs() < 1e-9) || profile[1].start_s < profile[0].start_s + profile[0].ramp_s);
+    assert!(
+        targets.iter().any(|v| (*v - profile[0].target_n).abs() < 1e-9)
+            || profile[1].start_s < profile[0].start_s + profile[0].ramp_s
+    );
 }
 
 /// Whether the object has no contact pair with anything (within rapier's prediction margin).
 fn untouched(t: &Pinch) -> bool {
     let plant = t.sim().rapier().expect("rapier");
-    plant.world().narrow_phase.contact_pairs_with(plant.handles().object_collider).all(|p| p.manifolds().iter().all(|m| m.points.is_empty()))
+    plant
+        .world()
+        .narrow_phase
+        .contact_pairs_with(plant.handles().object_collider)
+        .all(|p| p.manifolds().iter().all(|m| m.points.is_empty()))
 }
 
 /// Steps until an event of `kind` ("impulse" or "pull") acts with the object in free flight;
 /// returns (object mass, momentum change over that step, the acting vector, its magnitude in the info).
-fn free_flight_event(c: PinchConfig, pick: impl Fn(&Pinch, f64, f64) -> Option<[f64; 3]>) -> Vec<([f64; 3], [f64; 3], f64)> {
+fn free_flight_event(
+    c: PinchConfig,
+    pick: impl Fn(&Pinch, f64, f64) -> Option<[f64; 3]>,
+) -> Vec<([f64; 3], [f64; 3], f64)> {
     let mut t = Pinch::new(c, weightless()).expect("valid");
     let mut found = Vec::new();
     for seed in 0..6 {
@@ -188,7 +215,12 @@ fn free_flight_event(c: PinchConfig, pick: impl Fn(&Pinch, f64, f64) -> Option<[
 
 #[test]
 fn an_impulse_changes_the_object_momentum_by_the_drawn_impulse() {
-    let c = PinchConfig { impulse_rate_hz: 20.0, impulse_range_ns: [0.002, 0.004], disturbance_window_s: [0.0, 1.0], ..Default::default() };
+    let c = PinchConfig {
+        impulse_rate_hz: 20.0,
+        impulse_range_ns: [0.002, 0.004],
+        disturbance_window_s: [0.0, 1.0],
+        ..Default::default()
+    };
     let events = free_flight_event(c, |t, t0, t1| t.episode().conditions.impulse_in(t0, t1));
     assert!(events.len() >= 3, "only {} free-flight impulses", events.len());
     for (dp, j, magnitude) in events {
@@ -202,7 +234,13 @@ fn an_impulse_changes_the_object_momentum_by_the_drawn_impulse() {
 
 #[test]
 fn a_pull_changes_the_object_momentum_by_force_times_time() {
-    let c = PinchConfig { pull_rate_hz: 10.0, pull_range_n: [0.05, 0.1], pull_duration_range_s: [0.05, 0.2], disturbance_window_s: [0.0, 1.0], ..Default::default() };
+    let c = PinchConfig {
+        pull_rate_hz: 10.0,
+        pull_range_n: [0.05, 0.1],
+        pull_duration_range_s: [0.05, 0.2],
+        disturbance_window_s: [0.0, 1.0],
+        ..Default::default()
+    };
     let events = free_flight_event(c, |t, t0, t1| {
         let f = t.episode().conditions.pull_in(t0, t1);
         (f != [0.0; 3]).then_some(f)
@@ -212,7 +250,11 @@ fn a_pull_changes_the_object_momentum_by_force_times_time() {
         let norm = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
         assert!((magnitude - norm).abs() < 1e-12);
         for i in 0..3 {
-            assert!((dp[i] - f[i] * 0.02).abs() < 1e-6 * norm * 0.02 + 1e-12, "Δp {dp:?} vs F·t {:?}", f.map(|v| v * 0.02));
+            assert!(
+                (dp[i] - f[i] * 0.02).abs() < 1e-6 * norm * 0.02 + 1e-12,
+                "Δp {dp:?} vs F·t {:?}",
+                f.map(|v| v * 0.02)
+            );
         }
     }
 }
@@ -240,7 +282,11 @@ fn sensor_noise_has_the_drawn_standard_deviation() {
         assert_eq!(s.tip_position, r.tip_position, "the fingertip position is not a noisy sensor");
     }
     // 1600 / 3200 / 1200 samples: the sample std is within ~5 % (3σ) of the true one.
-    for (name, d, base) in [("q", &dq, c.noise_std_q_rad), ("tendon_forces", &df, c.noise_std_tendon_force_n), ("object_position", &dpos, c.noise_std_object_position_m)] {
+    for (name, d, base) in [
+        ("q", &dq, c.noise_std_q_rad),
+        ("tendon_forces", &df, c.noise_std_tendon_force_n),
+        ("object_position", &dpos, c.noise_std_object_position_m),
+    ] {
         let ratio = std_of(d) / (scale * base);
         assert!((ratio - 1.0).abs() < 0.07, "{name}: std ratio {ratio}");
     }
@@ -283,7 +329,10 @@ fn model_error_changes_the_plant_and_leaves_the_controllers_model_nominal() {
     let mut t = task(tier("model_error", &ObjectParams::default()).expect("tier"));
     reset(&mut t, 3);
     let e = t.episode().sim.plant_error;
-    assert!(e.routing_radii_scale.iter().all(|s| (0.85..=1.15).contains(s)) && e.routing_radii_scale.iter().any(|s| *s != 1.0));
+    assert!(
+        e.routing_radii_scale.iter().all(|s| (0.85..=1.15).contains(s))
+            && e.routing_radii_scale.iter().any(|s| *s != 1.0)
+    );
     assert!((0.7..=1.3).contains(&e.tendon_stiffness_scale) && (0.7..=1.3).contains(&e.pretension_scale));
     assert_eq!(t.sim().controller().routing().matrix(), &r_nominal, "the controller keeps the nominal R");
     let r_plant = t.sim().rapier().expect("rapier").routing().matrix().clone();

@@ -36,7 +36,10 @@ fn passive_settling_dissipates_energy() {
         }
         window_peaks.push(peak);
     }
-    println!("kinetic energy after the kick {e0:.3e} J; 1 s window peaks {:?}", window_peaks.iter().map(|e| format!("{e:.2e}")).collect::<Vec<_>>());
+    println!(
+        "kinetic energy after the kick {e0:.3e} J; 1 s window peaks {:?}",
+        window_peaks.iter().map(|e| format!("{e:.2e}")).collect::<Vec<_>>()
+    );
     assert!(window_peaks[0] <= e0 * 1.01);
     for w in window_peaks.windows(2) {
         assert!(w[1] <= w[0] * 1.01 + 1e-12, "energy grew: {:?}", window_peaks);

@@ -98,8 +98,12 @@ fn static_contact_satisfies_tau_equals_jt_f() {
     let f = Vector3::from(r.tip_force);
     let jt_f = joint_torques_of_tip_force(plant.world(), plant.handles(), &Vector3::from(r.tip_contact_point), &f);
     let tau = r.joint_torques; // Rᵀf_t
-    let err = (0..4).map(|k| (jt_f[k] - tau[k]).powi(2)).sum::<f64>().sqrt() / tau.iter().map(|v| v * v).sum::<f64>().sqrt();
-    println!("static check: f = {:.4?} N, Jᵀf = {:.5?}, Rᵀf_t = {:.5?}, relative error {:.2e}", r.tip_force, jt_f, tau, err);
+    let err =
+        (0..4).map(|k| (jt_f[k] - tau[k]).powi(2)).sum::<f64>().sqrt() / tau.iter().map(|v| v * v).sum::<f64>().sqrt();
+    println!(
+        "static check: f = {:.4?} N, Jᵀf = {:.5?}, Rᵀf_t = {:.5?}, relative error {:.2e}",
+        r.tip_force, jt_f, tau, err
+    );
     assert!(f.norm() > 1.0);
     assert!(err < 0.05, "relative error {err}");
 }

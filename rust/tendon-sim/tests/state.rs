@@ -40,7 +40,9 @@ fn rollout(sim: &mut Sim) -> Vec<Readouts> {
 
 #[test]
 fn same_seed_same_trajectory_bit_for_bit() {
-    let make = || Sim::new(SimParams::default(), randomized(), Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).unwrap();
+    let make = || {
+        Sim::new(SimParams::default(), randomized(), Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).unwrap()
+    };
     let (mut a, mut b) = (make(), make());
     a.reset(42).unwrap();
     b.reset(42).unwrap();
@@ -55,15 +57,33 @@ fn same_seed_same_trajectory_bit_for_bit() {
 
 #[test]
 fn snapshot_restore_continues_bit_identically() {
-    let mut sim = Sim::new(SimParams::default(), RandomizationParams::default(), Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).unwrap();
+    let mut sim = Sim::new(
+        SimParams::default(),
+        RandomizationParams::default(),
+        Law::Cartesian(CartesianLaw::Generic),
+        PlantKind::Rapier,
+    )
+    .unwrap();
     let mut pinch = ScriptedPinch::new(&sim, 3.0);
     pinch.run(&mut sim, 60, 30).unwrap(); // in contact, support withdrawn
     let snap = sim.snapshot();
     let saved_pinch = pinch.clone();
-    let first: Vec<Readouts> = (0..50).map(|_| { let t = pinch.update(&sim); sim.step(&t).unwrap(); sim.readouts() }).collect();
+    let first: Vec<Readouts> = (0..50)
+        .map(|_| {
+            let t = pinch.update(&sim);
+            sim.step(&t).unwrap();
+            sim.readouts()
+        })
+        .collect();
     sim.restore(&snap);
     let mut pinch = saved_pinch;
-    let second: Vec<Readouts> = (0..50).map(|_| { let t = pinch.update(&sim); sim.step(&t).unwrap(); sim.readouts() }).collect();
+    let second: Vec<Readouts> = (0..50)
+        .map(|_| {
+            let t = pinch.update(&sim);
+            sim.step(&t).unwrap();
+            sim.readouts()
+        })
+        .collect();
     assert!(first[0].in_contact);
     assert_eq!(first, second);
 }
@@ -71,7 +91,8 @@ fn snapshot_restore_continues_bit_identically() {
 #[test]
 fn randomization_samples_within_ranges_and_reset_applies_them() {
     let r = randomized();
-    let mut sim = Sim::new(SimParams::default(), r.clone(), Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).unwrap();
+    let mut sim =
+        Sim::new(SimParams::default(), r.clone(), Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).unwrap();
     let mut shapes = std::collections::HashSet::new();
     for seed in 0..40 {
         sim.reset(seed).unwrap();
@@ -89,8 +110,12 @@ fn randomization_samples_within_ranges_and_reset_applies_them() {
     }
     assert_eq!(shapes.len(), 2);
     let bad = RandomizationParams { object_mass_kg: Some([0.05, 0.01]), ..Default::default() };
-    let err = Sim::new(SimParams::default(), bad, Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).err().unwrap();
-    assert!(matches!(&err, CoreError::InvalidParameter { field, .. } if field == "randomization.object_mass_kg"), "{err}");
+    let err =
+        Sim::new(SimParams::default(), bad, Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).err().unwrap();
+    assert!(
+        matches!(&err, CoreError::InvalidParameter { field, .. } if field == "randomization.object_mass_kg"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -119,7 +144,10 @@ fn a_diverging_simulation_is_a_typed_error_not_nan() {
     assert!(*tick < 1000 && (!value.is_finite() || value.abs() > 0.0));
     let r = sim.readouts();
     let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-    assert!(finite(&r.q) && finite(&r.tendon_forces) && finite(&r.tip_force) && finite(&r.object_position), "readouts stay finite");
+    assert!(
+        finite(&r.q) && finite(&r.tendon_forces) && finite(&r.tip_force) && finite(&r.object_position),
+        "readouts stay finite"
+    );
     assert_eq!(r, before, "readouts show the last valid state (the failing step was the first)");
     // Further steps are refused until reset; reset recovers.
     assert_eq!(sim.step(&Targets::Joint(t.clone())).unwrap_err(), err);
@@ -138,12 +166,20 @@ fn every_law_runs_on_every_plant() {
             let q_before = sim.readouts().q;
             common::run(&mut sim, &Targets::Joint(t), 10);
             let moved = (sim.readouts().q[2] - q_before[2]).abs();
-            assert!(if plant == PlantKind::PaperClamped { moved == 0.0 } else { moved > 0.01 }, "{law} on {}: moved {moved}", plant.as_str());
+            assert!(
+                if plant == PlantKind::PaperClamped { moved == 0.0 } else { moved > 0.01 },
+                "{law} on {}: moved {moved}",
+                plant.as_str()
+            );
         }
         for law in CartesianLaw::ALL {
             let mut sim = common::sim(SimParams::default(), Law::Cartesian(*law), plant);
             let x0 = Vector3::from(sim.readouts().tip_position);
-            let t = CartesianTargets { x_d: x0 + Vector3::new(0.0, 0.0, 0.002), xdot_d: Vector3::zeros(), f_d: Vector3::zeros() };
+            let t = CartesianTargets {
+                x_d: x0 + Vector3::new(0.0, 0.0, 0.002),
+                xdot_d: Vector3::zeros(),
+                f_d: Vector3::zeros(),
+            };
             common::run(&mut sim, &Targets::Cartesian(t), 10);
             let r = sim.readouts();
             assert!(r.tip_position.iter().all(|v| v.is_finite()), "{law} on {}", plant.as_str());

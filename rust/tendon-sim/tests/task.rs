@@ -37,7 +37,16 @@ struct Buffers {
 impl Buffers {
     fn new(v: &VecEnv<Pinch>) -> Self {
         let (n, d, k) = (v.len(), v.obs_len(), v.info_len());
-        Self { obs: vec![0.0; n * d], rewards: vec![0.0; n], terminated: vec![false; n], truncated: vec![false; n], infos: vec![0.0; n * k], stepped: vec![false; n], reset: vec![false; n], final_obs: vec![0.0; n * d] }
+        Self {
+            obs: vec![0.0; n * d],
+            rewards: vec![0.0; n],
+            terminated: vec![false; n],
+            truncated: vec![false; n],
+            infos: vec![0.0; n * k],
+            stepped: vec![false; n],
+            reset: vec![false; n],
+            final_obs: vec![0.0; n * d],
+        }
     }
     fn step(&mut self, v: &mut VecEnv<Pinch>, actions: &[f64]) -> Vec<usize> {
         let out = StepBuffers {
@@ -76,7 +85,14 @@ fn single_rows(i: usize, seed: u64, steps: usize, max: u64, mode: AutoresetMode)
             env.reset(None, &PinchOptions::default()).unwrap();
             t = 0;
             pending = false;
-            rows.push(Row { obs: obs_of(&env.task), reward: 0.0, terminated: false, truncated: false, info: vec![], final_obs: None });
+            rows.push(Row {
+                obs: obs_of(&env.task),
+                reward: 0.0,
+                terminated: false,
+                truncated: false,
+                info: vec![],
+                final_obs: None,
+            });
             continue;
         }
         let tr = env.task.step(&action(i, k));
@@ -84,7 +100,14 @@ fn single_rows(i: usize, seed: u64, steps: usize, max: u64, mode: AutoresetMode)
         let truncated = t >= max || tr.error.is_some();
         let mut info = vec![0.0; tendon_sim::task::PinchInfo::fields().len()];
         tr.info.write_f64(&mut info);
-        let mut row = Row { obs: obs_of(&env.task), reward: tr.reward, terminated: tr.terminated, truncated, info, final_obs: None };
+        let mut row = Row {
+            obs: obs_of(&env.task),
+            reward: tr.reward,
+            terminated: tr.terminated,
+            truncated,
+            info,
+            final_obs: None,
+        };
         if tr.terminated || truncated {
             match mode {
                 AutoresetMode::NextStep => pending = true,
@@ -119,8 +142,15 @@ fn vector_rows_equal_single_envs_on_any_thread_count_in_both_modes() {
                 assert!(b.step(&mut v, &actions).is_empty());
                 for i in 0..n {
                     let want = &reference[i].1[s];
-                    assert_eq!(b.obs[i * d..(i + 1) * d], want.obs[..], "{mode:?} {threads} threads, env {i}, step {s}");
-                    assert_eq!((b.rewards[i], b.terminated[i], b.truncated[i]), (want.reward, want.terminated, want.truncated));
+                    assert_eq!(
+                        b.obs[i * d..(i + 1) * d],
+                        want.obs[..],
+                        "{mode:?} {threads} threads, env {i}, step {s}"
+                    );
+                    assert_eq!(
+                        (b.rewards[i], b.terminated[i], b.truncated[i]),
+                        (want.reward, want.terminated, want.truncated)
+                    );
                     if b.stepped[i] {
                         assert_eq!(b.infos[i * k..(i + 1) * k], want.info[..]);
                     } else {
@@ -142,18 +172,29 @@ fn vector_rows_equal_single_envs_on_any_thread_count_in_both_modes() {
 fn the_time_limit_truncates_and_options_fix_the_episode() {
     let mut v = VecEnv::new(task(), 2, 1, AutoresetMode::NextStep, 5).unwrap();
     let mut b = Buffers::new(&v);
-    let opts = PinchOptions { object_size_m: Some(0.011), target_force_n: Some(3.5), object_offset_m: Some([0.001, -0.002]), ..Default::default() };
+    let opts = PinchOptions {
+        object_size_m: Some(0.011),
+        target_force_n: Some(3.5),
+        object_offset_m: Some([0.001, -0.002]),
+        ..Default::default()
+    };
     v.reset(&[Some(1), Some(2)], &[opts], &mut b.obs).unwrap();
     for i in 0..2 {
         let ep = v.task(i).unwrap().episode();
         assert_eq!((ep.sim.object.size_m, ep.target_force_n, ep.sim.object.offset_m), (0.011, 3.5, [0.001, -0.002]));
     }
-    assert_ne!(v.task(0).unwrap().episode().sim.object.mass_kg, v.task(1).unwrap().episode().sim.object.mass_kg, "other values are still drawn");
+    assert_ne!(
+        v.task(0).unwrap().episode().sim.object.mass_kg,
+        v.task(1).unwrap().episode().sim.object.mass_kg,
+        "other values are still drawn"
+    );
     for s in 0..5 {
         b.step(&mut v, &[0.0; 12]);
         assert_eq!(b.truncated, vec![s == 4; 2]);
     }
-    assert!(v.reset(&[Some(1), Some(2)], &[PinchOptions { object_friction: Some(-1.0), ..Default::default() }], &mut b.obs).is_err());
+    assert!(v
+        .reset(&[Some(1), Some(2)], &[PinchOptions { object_friction: Some(-1.0), ..Default::default() }], &mut b.obs)
+        .is_err());
 }
 
 #[test]

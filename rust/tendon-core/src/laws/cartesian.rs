@@ -113,14 +113,25 @@ fn force_map_pinv(routing: &Routing, j_pinv: &MatrixXx3<f64>) -> Option<MatrixXx
 }
 
 /// f_c of (28): f_d + α_cJ⁺ᵀRᵀRJ⁺f_dx [N].
-pub fn combined_force(routing: &Routing, alpha_c: f64, j_pinv: &MatrixXx3<f64>, f_d: &Vector3<f64>, f_dx: &Vector3<f64>) -> Vector3<f64> {
+pub fn combined_force(
+    routing: &Routing,
+    alpha_c: f64,
+    j_pinv: &MatrixXx3<f64>,
+    f_d: &Vector3<f64>,
+    f_dx: &Vector3<f64>,
+) -> Vector3<f64> {
     let v = routing.rtr() * (j_pinv * f_dx);
     f_d + j_pinv.transpose() * v * alpha_c
 }
 
 /// The Cartesian law `law`. Returns `None` only if J⁺ᵀRᵀ loses rank (it cannot with a
 /// full-rank J⁺ and routing, but the caller maps it to an error rather than trusting that).
-pub fn cartesian_command(law: CartesianLaw, routing: &Routing, gains: &CartesianGains, t: &CartesianTerms<'_>) -> Option<CartesianOutput> {
+pub fn cartesian_command(
+    law: CartesianLaw,
+    routing: &Routing,
+    gains: &CartesianGains,
+    t: &CartesianTerms<'_>,
+) -> Option<CartesianOutput> {
     let rtr = routing.rtr();
     let a_c = gains.alpha_c;
     let out = match law {

@@ -45,7 +45,14 @@ impl Default for JointGains {
 ///
 /// `tau_dq` is the (filtered) PD torque (14), `tau_d` the desired joint torque and `tau` the
 /// measured joint torque Rᵀf_t (used only by `position_contact`), all [N·m].
-pub fn joint_command(law: JointLaw, routing: &Routing, alpha: f64, tau_d: &DVector<f64>, tau_dq: &DVector<f64>, tau: &DVector<f64>) -> DVector<f64> {
+pub fn joint_command(
+    law: JointLaw,
+    routing: &Routing,
+    alpha: f64,
+    tau_d: &DVector<f64>,
+    tau_dq: &DVector<f64>,
+    tau: &DVector<f64>,
+) -> DVector<f64> {
     let rtr = routing.rtr();
     match law {
         JointLaw::Torque => tau_d + tau_dq,

@@ -12,12 +12,26 @@ pub use joint::{joint_command, JointGains, JointLaw};
 use nalgebra::{DVector, Vector3};
 
 /// PD law (14): τ_dq = K_P(q_d − q) + K_D(q̇_d − q̇) with scalar gains K = k·I [N·m].
-pub fn joint_pd(kp: f64, kd: f64, q_d: &DVector<f64>, q: &DVector<f64>, qdot_d: &DVector<f64>, qdot: &DVector<f64>) -> DVector<f64> {
+pub fn joint_pd(
+    kp: f64,
+    kd: f64,
+    q_d: &DVector<f64>,
+    q: &DVector<f64>,
+    qdot_d: &DVector<f64>,
+    qdot: &DVector<f64>,
+) -> DVector<f64> {
     (q_d - q) * kp + (qdot_d - qdot) * kd
 }
 
 /// Cartesian PD law (27): f_dx = K_CP(x_d − x) + K_CD(ẋ_d − ẋ) [N].
-pub fn cartesian_pd(kcp: f64, kcd: f64, x_d: &Vector3<f64>, x: &Vector3<f64>, xdot_d: &Vector3<f64>, xdot: &Vector3<f64>) -> Vector3<f64> {
+pub fn cartesian_pd(
+    kcp: f64,
+    kcd: f64,
+    x_d: &Vector3<f64>,
+    x: &Vector3<f64>,
+    xdot_d: &Vector3<f64>,
+    xdot: &Vector3<f64>,
+) -> Vector3<f64> {
     (x_d - x) * kcp + (xdot_d - xdot) * kcd
 }
 

@@ -128,18 +128,37 @@ impl EpisodeConditions {
         starts.sort_by(f64::total_cmp);
         let force_profile = starts
             .into_iter()
-            .map(|start_s| ForceChange { start_s, ramp_s: draw_range(&mut rng, c.force_profile_ramp_range_s), target_n: draw_range(&mut rng, c.target_force_range_n) })
+            .map(|start_s| ForceChange {
+                start_s,
+                ramp_s: draw_range(&mut rng, c.force_profile_ramp_range_s),
+                target_n: draw_range(&mut rng, c.target_force_range_n),
+            })
             .collect();
 
         let mut rng = stream_rng(seed, stream::IMPULSES);
         let impulse_ns = draw_range(&mut rng, c.impulse_range_ns);
-        let times = if impulse_ns > 0.0 { poisson_times(&mut rng, c.impulse_rate_hz, c.disturbance_window_s) } else { Vec::new() };
-        let impulses = times.into_iter().map(|time_s| Impulse { time_s, impulse_ns: direction(&mut rng).map(|u| u * impulse_ns) }).collect();
+        let times = if impulse_ns > 0.0 {
+            poisson_times(&mut rng, c.impulse_rate_hz, c.disturbance_window_s)
+        } else {
+            Vec::new()
+        };
+        let impulses = times
+            .into_iter()
+            .map(|time_s| Impulse { time_s, impulse_ns: direction(&mut rng).map(|u| u * impulse_ns) })
+            .collect();
 
         let mut rng = stream_rng(seed, stream::PULLS);
         let pull_n = draw_range(&mut rng, c.pull_range_n);
-        let times = if pull_n > 0.0 { poisson_times(&mut rng, c.pull_rate_hz, c.disturbance_window_s) } else { Vec::new() };
-        let pulls = times.into_iter().map(|start_s| Pull { start_s, duration_s: draw_range(&mut rng, c.pull_duration_range_s), force_n: direction(&mut rng).map(|u| u * pull_n) }).collect();
+        let times =
+            if pull_n > 0.0 { poisson_times(&mut rng, c.pull_rate_hz, c.disturbance_window_s) } else { Vec::new() };
+        let pulls = times
+            .into_iter()
+            .map(|start_s| Pull {
+                start_s,
+                duration_s: draw_range(&mut rng, c.pull_duration_range_s),
+                force_n: direction(&mut rng).map(|u| u * pull_n),
+            })
+            .collect();
 
         let mut rng = stream_rng(seed, stream::SENSING);
         let noise_scale = draw_range(&mut rng, c.noise_scale_range);
@@ -147,13 +166,24 @@ impl EpisodeConditions {
         let action_latency_steps = draw_count(&mut rng, c.action_latency_steps);
         // 53 bits: exact as a float and an int64 in every Python info container.
         let noise_seed = rng.next_u64() >> 11;
-        Self { force_profile, impulse_ns, impulses, pull_n, pulls, noise_scale, obs_latency_steps, action_latency_steps, noise_seed }
+        Self {
+            force_profile,
+            impulse_ns,
+            impulses,
+            pull_n,
+            pulls,
+            noise_scale,
+            obs_latency_steps,
+            action_latency_steps,
+            noise_seed,
+        }
     }
 
     /// The target grip force at time `t_s` [s] of an episode starting at `base_n` [N]: each
     /// change ramps linearly from the profile's value at its start to its target.
     pub fn target_at(&self, base_n: f64, t_s: f64) -> f64 {
-        let frac = |c: &ForceChange, t: f64| if c.ramp_s > 0.0 { ((t - c.start_s) / c.ramp_s).clamp(0.0, 1.0) } else { 1.0 };
+        let frac =
+            |c: &ForceChange, t: f64| if c.ramp_s > 0.0 { ((t - c.start_s) / c.ramp_s).clamp(0.0, 1.0) } else { 1.0 };
         let (mut from, mut value) = (base_n, base_n);
         let mut prev: Option<&ForceChange> = None;
         for c in &self.force_profile {
@@ -223,7 +253,11 @@ impl Sensors {
     /// of them: before k steps have passed, the observation shows the reset state).
     pub fn new(c: &PinchConfig, e: &EpisodeConditions, first: &Readouts) -> Self {
         let stds = c.noise_stds().map(|(_, s)| s * e.noise_scale);
-        let mut s = Self { stds, rng: ChaCha8Rng::seed_from_u64(e.noise_seed), line: VecDeque::with_capacity(e.obs_latency_steps as usize + 1) };
+        let mut s = Self {
+            stds,
+            rng: ChaCha8Rng::seed_from_u64(e.noise_seed),
+            line: VecDeque::with_capacity(e.obs_latency_steps as usize + 1),
+        };
         let sensed = s.sense(first);
         for _ in 0..=e.obs_latency_steps {
             s.line.push_back(sensed.clone());
@@ -298,7 +332,10 @@ mod tests {
 
     #[test]
     fn a_profile_steps_and_ramps_continuously_to_its_targets() {
-        let e = conditions(vec![ForceChange { start_s: 2.0, ramp_s: 0.0, target_n: 5.0 }, ForceChange { start_s: 3.0, ramp_s: 1.0, target_n: 1.0 }]);
+        let e = conditions(vec![
+            ForceChange { start_s: 2.0, ramp_s: 0.0, target_n: 5.0 },
+            ForceChange { start_s: 3.0, ramp_s: 1.0, target_n: 1.0 },
+        ]);
         assert_eq!(e.target_at(3.0, 1.99), 3.0);
         assert_eq!(e.target_at(3.0, 2.0), 5.0);
         assert_eq!(e.target_at(3.0, 3.0), 5.0);
@@ -306,7 +343,10 @@ mod tests {
         assert_eq!(e.target_at(3.0, 4.0), 1.0);
         assert_eq!(e.target_at(3.0, 9.0), 1.0);
         // A change that starts while the previous one still ramps ramps from where that one is.
-        let e = conditions(vec![ForceChange { start_s: 1.0, ramp_s: 1.0, target_n: 5.0 }, ForceChange { start_s: 1.5, ramp_s: 1.0, target_n: 1.0 }]);
+        let e = conditions(vec![
+            ForceChange { start_s: 1.0, ramp_s: 1.0, target_n: 5.0 },
+            ForceChange { start_s: 1.5, ramp_s: 1.0, target_n: 1.0 },
+        ]);
         assert!((e.target_at(3.0, 1.5) - 4.0).abs() < 1e-12);
         assert!((e.target_at(3.0, 2.0) - 2.5).abs() < 1e-12);
         assert_eq!(e.target_at(3.0, 2.5), 1.0);
@@ -314,13 +354,17 @@ mod tests {
 
     #[test]
     fn draws_are_reproducible_and_independent_per_condition() {
-        let mut c = PinchConfig { force_profile_changes: [1, 3], force_profile_ramp_range_s: [0.0, 0.5], ..Default::default() };
+        let mut c =
+            PinchConfig { force_profile_changes: [1, 3], force_profile_ramp_range_s: [0.0, 0.5], ..Default::default() };
         let a = EpisodeConditions::draw(&c, 7);
         assert_eq!(a, EpisodeConditions::draw(&c, 7));
         assert_ne!(a.force_profile, EpisodeConditions::draw(&c, 8).force_profile);
         assert!((1..=3).contains(&a.force_profile.len()));
         assert!(a.force_profile.windows(2).all(|w| w[0].start_s <= w[1].start_s));
-        assert!(a.force_profile.iter().all(|f| (1.5..=3.5).contains(&f.start_s) && (2.0..=5.0).contains(&f.target_n) && f.ramp_s <= 0.5));
+        assert!(a
+            .force_profile
+            .iter()
+            .all(|f| (1.5..=3.5).contains(&f.start_s) && (2.0..=5.0).contains(&f.target_n) && f.ramp_s <= 0.5));
         // Turning disturbances and noise on leaves the force profile as it was.
         c.impulse_rate_hz = 2.0;
         c.impulse_range_ns = [0.01, 0.02];
@@ -336,12 +380,23 @@ mod tests {
         assert!((0.5..=1.0).contains(&b.noise_scale) && (1..=3).contains(&b.obs_latency_steps));
         // Defaults: nothing happens.
         let d = EpisodeConditions::draw(&PinchConfig::default(), 7);
-        assert!(d.force_profile.is_empty() && d.impulses.is_empty() && d.pulls.is_empty() && d.ideal_sensing() && d.action_latency_steps == 0);
+        assert!(
+            d.force_profile.is_empty()
+                && d.impulses.is_empty()
+                && d.pulls.is_empty()
+                && d.ideal_sensing()
+                && d.action_latency_steps == 0
+        );
     }
 
     #[test]
     fn impulses_arrive_at_their_rate() {
-        let c = PinchConfig { impulse_rate_hz: 4.0, impulse_range_ns: [0.01, 0.01], disturbance_window_s: [0.0, 100.0], ..Default::default() };
+        let c = PinchConfig {
+            impulse_rate_hz: 4.0,
+            impulse_range_ns: [0.01, 0.01],
+            disturbance_window_s: [0.0, 100.0],
+            ..Default::default()
+        };
         let n: usize = (0..50).map(|s| EpisodeConditions::draw(&c, s).impulses.len()).sum();
         // 50 episodes × 100 s × 4 /s = 20 000 expected; Poisson sd ≈ 141.
         assert!((n as f64 - 20_000.0).abs() < 600.0, "{n}");

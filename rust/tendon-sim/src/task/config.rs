@@ -58,7 +58,8 @@ pub mod limits {
 }
 
 /// The object shapes a task can draw.
-pub const ALL_SHAPES: [ObjectShape; 4] = [ObjectShape::Box, ObjectShape::Cylinder, ObjectShape::Sphere, ObjectShape::Capsule];
+pub const ALL_SHAPES: [ObjectShape; 4] =
+    [ObjectShape::Box, ObjectShape::Cylinder, ObjectShape::Sphere, ObjectShape::Capsule];
 
 /// Every parameter of the pinch task. Missing keys take their defaults; unknown keys are
 /// rejected. The names are the keyword arguments of `tendon_env/Pinch-v1`.
@@ -311,13 +312,16 @@ impl PinchConfig {
     /// Parses TOML (missing keys default, unknown keys rejected) and validates.
     /// A `tier = "..."` key starts from that tier ([`super::tiers`]).
     pub fn from_toml_str(text: &str) -> Result<Self, CoreError> {
-        let table: toml::Table = text.parse().map_err(|e: toml::de::Error| CoreError::ConfigParse { message: e.to_string() })?;
+        let table: toml::Table =
+            text.parse().map_err(|e: toml::de::Error| CoreError::ConfigParse { message: e.to_string() })?;
         super::tiers::from_table(table, &crate::params::ObjectParams::default())
     }
 
     /// The controller law.
     pub fn law(&self) -> Result<CartesianLaw, CoreError> {
-        self.controller.parse().map_err(|_| invalid("controller", &self.controller, format!("expected one of {}", CartesianLaw::NAMES.join(", "))))
+        self.controller.parse().map_err(|_| {
+            invalid("controller", &self.controller, format!("expected one of {}", CartesianLaw::NAMES.join(", ")))
+        })
     }
 
     /// Validates every field, naming the first bad one.
@@ -331,7 +335,13 @@ impl PinchConfig {
         check_range("tendon_stiffness_scale_range", self.tendon_stiffness_scale_range, limits::TENDON_STIFFNESS_SCALE)?;
         check_in("support_withdraw_time_s", self.support_withdraw_time_s, [0.0, 1e4])?;
         check_in("success_window_s", self.success_window_s, [0.0, 1e4])?;
-        for (name, v) in [("slip_limit_m", self.slip_limit_m), ("force_tolerance", self.force_tolerance), ("fall_below_pad_m", self.fall_below_pad_m), ("fall_distance_m", self.fall_distance_m), ("approach_scale_m", self.approach_scale_m)] {
+        for (name, v) in [
+            ("slip_limit_m", self.slip_limit_m),
+            ("force_tolerance", self.force_tolerance),
+            ("fall_below_pad_m", self.fall_below_pad_m),
+            ("fall_distance_m", self.fall_distance_m),
+            ("approach_scale_m", self.approach_scale_m),
+        ] {
             check_positive(name, v)?;
         }
         for k in 0..3 {
@@ -341,7 +351,11 @@ impl PinchConfig {
             check_positive(&format!("workspace_half_m[{k}]"), self.workspace_half_m[k])?;
             let (lo, hi) = (self.force_low_n[k], self.force_high_n[k]);
             if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(invalid(&format!("force_low_n[{k}]"), lo, format!("must be finite and below force_high_n[{k}] = {hi}")));
+                return Err(invalid(
+                    &format!("force_low_n[{k}]"),
+                    lo,
+                    format!("must be finite and below force_high_n[{k}] = {hi}"),
+                ));
             }
         }
         for (name, w) in self.weights() {
@@ -494,7 +508,9 @@ mod tests {
             PinchOptions { target_force_n: Some(f64::NAN), ..Default::default() },
             PinchOptions { object_offset_m: Some([0.0, 0.5]), ..Default::default() },
         ] {
-            assert!(matches!(bad.validate(), Err(CoreError::InvalidParameter { field, .. }) if field.starts_with("options.")));
+            assert!(
+                matches!(bad.validate(), Err(CoreError::InvalidParameter { field, .. }) if field.starts_with("options."))
+            );
         }
     }
 }

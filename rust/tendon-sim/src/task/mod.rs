@@ -12,9 +12,9 @@
 
 pub mod conditions;
 pub mod config;
-pub mod tiers;
 pub mod layout;
 pub mod pinch;
+pub mod tiers;
 pub mod vector;
 
 use rand::{Rng, SeedableRng};
@@ -132,7 +132,11 @@ impl<T: Task> Episodic<T> {
         if let Some(s) = seed {
             self.seeds = Some(ChaCha8Rng::seed_from_u64(s));
         }
-        let stream = self.seeds.as_mut().ok_or_else(|| CoreError::InvalidParameter { field: "seed".into(), value: "None".into(), reason: "the first reset needs a seed".into() })?;
+        let stream = self.seeds.as_mut().ok_or_else(|| CoreError::InvalidParameter {
+            field: "seed".into(),
+            value: "None".into(),
+            reason: "the first reset needs a seed".into(),
+        })?;
         let episode_seed = stream.next_u64();
         self.task.reset(episode_seed, options)
     }

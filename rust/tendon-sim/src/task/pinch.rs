@@ -71,7 +71,15 @@ pub struct PinchInfo {
     pub pull_force_n: f64,
 }
 
-const REWARD_KEYS: [&str; 7] = ["reward_approach", "reward_force", "reward_hold", "reward_saturation", "reward_excess_force", "reward_drop", "reward_in_band"];
+const REWARD_KEYS: [&str; 7] = [
+    "reward_approach",
+    "reward_force",
+    "reward_hold",
+    "reward_saturation",
+    "reward_excess_force",
+    "reward_drop",
+    "reward_in_band",
+];
 
 impl InfoRecord for PinchInfo {
     fn visit(&self, v: &mut dyn InfoVisitor) {
@@ -180,7 +188,11 @@ impl Pinch {
             plant_pretension_scale: Some(config.plant_pretension_scale_range),
             ..Default::default()
         };
-        let mut episode = PinchEpisode { sim: EpisodeConfig::nominal(p), target_force_n: config.target_force_range_n[0], conditions: EpisodeConditions::default() };
+        let mut episode = PinchEpisode {
+            sim: EpisodeConfig::nominal(p),
+            target_force_n: config.target_force_range_n[0],
+            conditions: EpisodeConditions::default(),
+        };
         episode.sim.object.shape = config.object_shape;
         let mut task = Self {
             pad_top_m: p.scene.thumb_pad_top_m,
@@ -207,7 +219,14 @@ impl Pinch {
     pub fn to_snapshot_bytes(&self, seeds: Option<&ChaCha8Rng>) -> Result<Vec<u8>, CoreError> {
         self.sim.check_saveable()?;
         // Borrowed, so that saving copies nothing before serialising.
-        let snap = PinchSnapshotRef { config: &self.config, sim: &self.sim, episode: &self.episode, state: &self.state, last: &self.last, seeds };
+        let snap = PinchSnapshotRef {
+            config: &self.config,
+            sim: &self.sim,
+            episode: &self.episode,
+            state: &self.state,
+            last: &self.last,
+            seeds,
+        };
         crate::snapshot::to_bytes("Pinch", &snap)
     }
 
@@ -309,7 +328,11 @@ impl Pinch {
         let a = action.map(|v| v.clamp(-1.0, 1.0));
         let x = |k: usize| c.workspace_center_m[k] + a[k] * c.workspace_half_m[k];
         let f = |k: usize| c.force_low_n[k] + (a[3 + k] + 1.0) * 0.5 * (c.force_high_n[k] - c.force_low_n[k]);
-        CartesianTargets { x_d: Vector3::new(x(0), x(1), x(2)), xdot_d: Vector3::zeros(), f_d: Vector3::new(f(0), f(1), f(2)) }
+        CartesianTargets {
+            x_d: Vector3::new(x(0), x(1), x(2)),
+            xdot_d: Vector3::zeros(),
+            f_d: Vector3::new(f(0), f(1), f(2)),
+        }
     }
 
     /// The action whose targets are `x_d` [m], `f_d` [N] (the inverse of [`Self::targets_of`],
@@ -326,7 +349,12 @@ impl Pinch {
 
     /// The rules after a step: reward terms, success, termination.
     fn rules(&mut self, out: &StepOutput) -> (f64, bool, PinchInfo) {
-        let fixed = Fixed { pad_top_m: self.pad_top_m, tip_radius_m: self.tip_radius_m, hold_window: self.hold_window, dt_s: self.dt_s() };
+        let fixed = Fixed {
+            pad_top_m: self.pad_top_m,
+            tip_radius_m: self.tip_radius_m,
+            hold_window: self.hold_window,
+            dt_s: self.dt_s(),
+        };
         rules(&self.config, &fixed, &self.episode, &mut self.state, &self.last, out)
     }
 }
@@ -341,7 +369,14 @@ struct Fixed {
 }
 
 /// The pinch rules after a step (a pure function of the readouts and the rule state).
-fn rules(c: &PinchConfig, fixed: &Fixed, episode: &PinchEpisode, s: &mut State, r: &Readouts, out: &StepOutput) -> (f64, bool, PinchInfo) {
+fn rules(
+    c: &PinchConfig,
+    fixed: &Fixed,
+    episode: &PinchEpisode,
+    s: &mut State,
+    r: &Readouts,
+    out: &StepOutput,
+) -> (f64, bool, PinchInfo) {
     let obj = r.object_position;
     if s.pinched_at.is_none() && !r.support_enabled {
         s.pinched_at = Some(obj);
@@ -436,7 +471,17 @@ impl Task for Pinch {
         let (out, error) = match disturbed.and_then(|_| self.sim.step(&targets)) {
             Ok(out) => (out, None),
             // The readouts show the last valid state; no tick of the step counts.
-            Err(e) => (StepOutput { ticks: 0, tension_saturated_ticks: 0, tendon_range_ticks: 0, torque_scaled_ticks: 0, peak_tendon_force_n: 0.0, trace: None }, Some(e)),
+            Err(e) => (
+                StepOutput {
+                    ticks: 0,
+                    tension_saturated_ticks: 0,
+                    tendon_range_ticks: 0,
+                    torque_scaled_ticks: 0,
+                    peak_tendon_force_n: 0.0,
+                    trace: None,
+                },
+                Some(e),
+            ),
         };
         self.last = self.sim.readouts();
         if let Some(s) = self.state.sensors.as_mut() {
@@ -455,18 +500,81 @@ impl Task for Pinch {
         let r = self.sensed();
         let p = self.pad_top_m;
         let rel = [r.object_position[0] - p[0], r.object_position[1] - p[1], r.object_position[2] - p[2]];
-        s.field(&Field { name: "q", low: -PI, high: PI, unit: "rad", doc: "joint angles (MCP ab/ad, MCP, PIP, DIP)" }, &r.q);
+        s.field(
+            &Field { name: "q", low: -PI, high: PI, unit: "rad", doc: "joint angles (MCP ab/ad, MCP, PIP, DIP)" },
+            &r.q,
+        );
         s.field(&Field { name: "qdot", low: -100.0, high: 100.0, unit: "rad/s", doc: "joint velocities" }, &r.qdot);
-        s.field(&Field { name: "tendon_forces", low: 0.0, high: 1000.0, unit: "N", doc: "tendon forces f_t" }, &r.tendon_forces);
-        s.field(&Field { name: "tip_position", low: -0.25, high: 0.25, unit: "m", doc: "fingertip position x (palm frame)" }, &r.tip_position);
-        s.field(&Field { name: "tip_velocity", low: -10.0, high: 10.0, unit: "m/s", doc: "fingertip velocity ẋ" }, &r.tip_velocity);
-        s.field(&Field { name: "tip_force", low: -200.0, high: 200.0, unit: "N", doc: "measured fingertip contact force (normal + friction, exerted)" }, &r.tip_force);
-        s.field(&Field { name: "object_rel_pad", low: -0.5, high: 0.5, unit: "m", doc: "object position relative to the thumb pad's nominal top centre" }, &rel);
-        s.field(&Field { name: "object_velocity", low: -10.0, high: 10.0, unit: "m/s", doc: "object linear velocity" }, &r.object_linear_velocity);
-        s.field(&Field { name: "object_orientation", low: -1.0, high: 1.0, unit: "1", doc: "object orientation (unit quaternion w, x, y, z)" }, &r.object_orientation);
-        s.field(&Field { name: "target_force", low: 0.0, high: 10.0, unit: "N", doc: "the target grip force now (the episode's force profile)" }, &[self.target_force_n()]);
-        s.field(&Field { name: "support", low: 0.0, high: 1.0, unit: "1", doc: "support in place (1) or withdrawn (0)" }, &[if r.support_enabled { 1.0 } else { 0.0 }]);
-        s.field(&Field { name: "previous_action", low: -1.0, high: 1.0, unit: "1", doc: "previous action" }, &self.state.prev_action);
+        s.field(
+            &Field { name: "tendon_forces", low: 0.0, high: 1000.0, unit: "N", doc: "tendon forces f_t" },
+            &r.tendon_forces,
+        );
+        s.field(
+            &Field {
+                name: "tip_position",
+                low: -0.25,
+                high: 0.25,
+                unit: "m",
+                doc: "fingertip position x (palm frame)",
+            },
+            &r.tip_position,
+        );
+        s.field(
+            &Field { name: "tip_velocity", low: -10.0, high: 10.0, unit: "m/s", doc: "fingertip velocity ẋ" },
+            &r.tip_velocity,
+        );
+        s.field(
+            &Field {
+                name: "tip_force",
+                low: -200.0,
+                high: 200.0,
+                unit: "N",
+                doc: "measured fingertip contact force (normal + friction, exerted)",
+            },
+            &r.tip_force,
+        );
+        s.field(
+            &Field {
+                name: "object_rel_pad",
+                low: -0.5,
+                high: 0.5,
+                unit: "m",
+                doc: "object position relative to the thumb pad's nominal top centre",
+            },
+            &rel,
+        );
+        s.field(
+            &Field { name: "object_velocity", low: -10.0, high: 10.0, unit: "m/s", doc: "object linear velocity" },
+            &r.object_linear_velocity,
+        );
+        s.field(
+            &Field {
+                name: "object_orientation",
+                low: -1.0,
+                high: 1.0,
+                unit: "1",
+                doc: "object orientation (unit quaternion w, x, y, z)",
+            },
+            &r.object_orientation,
+        );
+        s.field(
+            &Field {
+                name: "target_force",
+                low: 0.0,
+                high: 10.0,
+                unit: "N",
+                doc: "the target grip force now (the episode's force profile)",
+            },
+            &[self.target_force_n()],
+        );
+        s.field(
+            &Field { name: "support", low: 0.0, high: 1.0, unit: "1", doc: "support in place (1) or withdrawn (0)" },
+            &[if r.support_enabled { 1.0 } else { 0.0 }],
+        );
+        s.field(
+            &Field { name: "previous_action", low: -1.0, high: 1.0, unit: "1", doc: "previous action" },
+            &self.state.prev_action,
+        );
     }
 }
 
@@ -475,7 +583,14 @@ mod tests {
     use super::*;
 
     fn readouts() -> Readouts {
-        let mut r = crate::Sim::new(SimParams::default(), RandomizationParams::default(), Law::Cartesian(tendon_core::CartesianLaw::Generic), PlantKind::Rapier).unwrap().readouts();
+        let mut r = crate::Sim::new(
+            SimParams::default(),
+            RandomizationParams::default(),
+            Law::Cartesian(tendon_core::CartesianLaw::Generic),
+            PlantKind::Rapier,
+        )
+        .unwrap()
+        .readouts();
         r.object_position = [0.047, 0.0, -0.100];
         r.support_enabled = false;
         r.in_contact = true;
@@ -483,29 +598,49 @@ mod tests {
     }
 
     fn step_output(ticks: usize, range: usize, scaled: usize) -> StepOutput {
-        StepOutput { ticks, tension_saturated_ticks: 0, tendon_range_ticks: range, torque_scaled_ticks: scaled, peak_tendon_force_n: 42.0, trace: None }
+        StepOutput {
+            ticks,
+            tension_saturated_ticks: 0,
+            tendon_range_ticks: range,
+            torque_scaled_ticks: scaled,
+            peak_tendon_force_n: 42.0,
+            trace: None,
+        }
     }
 
     #[test]
     fn a_hand_computed_step_of_the_rules() {
         let c = PinchConfig::default();
         let fixed = Fixed { pad_top_m: [0.047, 0.0, -0.112], tip_radius_m: 0.009, hold_window: 2, dt_s: 0.02 };
-        let mut episode = PinchEpisode { sim: EpisodeConfig::nominal(&SimParams::default()), target_force_n: 4.0, conditions: EpisodeConditions::default() };
+        let mut episode = PinchEpisode {
+            sim: EpisodeConfig::nominal(&SimParams::default()),
+            target_force_n: 4.0,
+            conditions: EpisodeConditions::default(),
+        };
         episode.sim.object.size_m = 0.012;
         // Pinched 1 mm higher than the object is now; the fingertip 1 cm from the grasp point
         // (object top + pad radius = −0.079), pressing 5 N (25 % above the 4 N target).
-        let mut s = State { steps: 60, start_object: [0.047, 0.0, -0.099], pinched_at: Some([0.047, 0.0, -0.099]), ..State::default() };
+        let mut s = State {
+            steps: 60,
+            start_object: [0.047, 0.0, -0.099],
+            pinched_at: Some([0.047, 0.0, -0.099]),
+            ..State::default()
+        };
         let mut r = readouts();
         r.tip_position = [0.047, 0.01, -0.079];
         r.tip_force = [0.3, 0.0, -5.0];
         let (reward, fell, info) = rules(&c, &fixed, &episode, &mut s, &r, &step_output(20, 4, 2));
-        let expected = [-0.5 * 0.5, 1.0 * (1.0 - 0.25), 1.0 * (1.0 - 0.001 / 0.005), -0.5 * 0.5 * 6.0 / 20.0, 0.0, 0.0, 0.0];
+        let expected =
+            [-0.5 * 0.5, 1.0 * (1.0 - 0.25), 1.0 * (1.0 - 0.001 / 0.005), -0.5 * 0.5 * 6.0 / 20.0, 0.0, 0.0, 0.0];
         for (k, (got, want)) in info.reward_terms.iter().zip(expected).enumerate() {
             assert!((got - want).abs() < 1e-12, "term {} = {got}, expected {want}", REWARD_TERMS[k]);
         }
         assert!((reward - expected.iter().sum::<f64>()).abs() < 1e-12);
         assert!(!fell && !info.object_fell && !info.is_success);
-        assert_eq!((info.grip_force_n, info.target_force_n, info.tendon_range_ticks, info.peak_tendon_force_n), (5.0, 4.0, 4, 42.0));
+        assert_eq!(
+            (info.grip_force_n, info.target_force_n, info.tendon_range_ticks, info.peak_tendon_force_n),
+            (5.0, 4.0, 4, 42.0)
+        );
         assert!((info.slip_m - 0.001).abs() < 1e-12);
         assert_eq!(s.streak, 0, "25 % off the target is outside the ±20 % band");
         // Within the band for hold_window steps: success; the excess-force term stays 0 below 2f*.
@@ -532,8 +667,13 @@ mod tests {
     fn a_fallen_object_terminates_with_the_drop_penalty() {
         let c = PinchConfig::default();
         let fixed = Fixed { pad_top_m: [0.047, 0.0, -0.112], tip_radius_m: 0.009, hold_window: 50, dt_s: 0.02 };
-        let episode = PinchEpisode { sim: EpisodeConfig::nominal(&SimParams::default()), target_force_n: 3.0, conditions: EpisodeConditions::default() };
-        let mut s = State { start_object: [0.047, 0.0, -0.100], pinched_at: Some([0.047, 0.0, -0.100]), ..State::default() };
+        let episode = PinchEpisode {
+            sim: EpisodeConfig::nominal(&SimParams::default()),
+            target_force_n: 3.0,
+            conditions: EpisodeConditions::default(),
+        };
+        let mut s =
+            State { start_object: [0.047, 0.0, -0.100], pinched_at: Some([0.047, 0.0, -0.100]), ..State::default() };
         let mut r = readouts();
         r.object_position = [0.047, -0.031, -0.100]; // 3.1 cm down along gravity
         r.in_contact = false;

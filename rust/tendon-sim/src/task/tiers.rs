@@ -14,7 +14,8 @@ use crate::params::ObjectParams;
 pub use toml::Table;
 
 /// The tiers, easiest first.
-pub const TIERS: [&str; 8] = ["nominal", "default", "shapes", "force_tracking", "disturbances", "sensing", "model_error", "hard"];
+pub const TIERS: [&str; 8] =
+    ["nominal", "default", "shapes", "force_tracking", "disturbances", "sensing", "model_error", "hard"];
 
 /// What each tier is for (one line, for tables and docs).
 pub fn describe(name: &str) -> &'static str {

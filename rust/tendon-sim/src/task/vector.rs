@@ -36,7 +36,11 @@ impl FromStr for AutoresetMode {
         match s {
             "next_step" => Ok(Self::NextStep),
             "same_step" => Ok(Self::SameStep),
-            _ => Err(CoreError::InvalidParameter { field: "autoreset_mode".into(), value: s.into(), reason: format!("expected one of {}", Self::NAMES.join(", ")) }),
+            _ => Err(CoreError::InvalidParameter {
+                field: "autoreset_mode".into(),
+                value: s.into(),
+                reason: format!("expected one of {}", Self::NAMES.join(", ")),
+            }),
         }
     }
 }
@@ -99,31 +103,61 @@ fn observe<T: Task>(task: &T, out: &mut [f32]) {
 impl<T: Task> VecEnv<T> {
     /// `n` copies of `task` on `threads` threads (0: all cores); episodes are cut after
     /// `max_episode_steps` steps.
-    pub fn new(task: T, n: usize, threads: usize, mode: AutoresetMode, max_episode_steps: u64) -> Result<Self, CoreError> {
+    pub fn new(
+        task: T,
+        n: usize,
+        threads: usize,
+        mode: AutoresetMode,
+        max_episode_steps: u64,
+    ) -> Result<Self, CoreError> {
         if n == 0 {
-            return Err(CoreError::InvalidParameter { field: "num_envs".into(), value: "0".into(), reason: "must be ≥ 1".into() });
+            return Err(CoreError::InvalidParameter {
+                field: "num_envs".into(),
+                value: "0".into(),
+                reason: "must be ≥ 1".into(),
+            });
         }
         Self::from_tasks(vec![task; n], threads, mode, max_episode_steps)
     }
 
     /// One env per task (they must share the layout and action length: copies of one task
     /// configuration, as [`Self::new`] makes, or tests that give one env other physics).
-    pub fn from_tasks(tasks: Vec<T>, threads: usize, mode: AutoresetMode, max_episode_steps: u64) -> Result<Self, CoreError> {
+    pub fn from_tasks(
+        tasks: Vec<T>,
+        threads: usize,
+        mode: AutoresetMode,
+        max_episode_steps: u64,
+    ) -> Result<Self, CoreError> {
         let Some(task) = tasks.first() else {
-            return Err(CoreError::InvalidParameter { field: "num_envs".into(), value: "0".into(), reason: "must be ≥ 1".into() });
+            return Err(CoreError::InvalidParameter {
+                field: "num_envs".into(),
+                value: "0".into(),
+                reason: "must be ≥ 1".into(),
+            });
         };
         if let Some(i) = tasks.iter().position(|t| t.layout() != task.layout() || t.action_len() != task.action_len()) {
-            return Err(CoreError::InvalidParameter { field: format!("tasks[{i}]"), value: "?".into(), reason: "all tasks of a vector env need the same observation layout and action length".into() });
+            return Err(CoreError::InvalidParameter {
+                field: format!("tasks[{i}]"),
+                value: "?".into(),
+                reason: "all tasks of a vector env need the same observation layout and action length".into(),
+            });
         }
         if max_episode_steps == 0 {
-            return Err(CoreError::InvalidParameter { field: "max_episode_steps".into(), value: "0".into(), reason: "must be ≥ 1".into() });
+            return Err(CoreError::InvalidParameter {
+                field: "max_episode_steps".into(),
+                value: "0".into(),
+                reason: "must be ≥ 1".into(),
+            });
         }
         let threads = if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads };
         let pool = if threads > 1 {
-            let p = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads - 1)
-                .build()
-                .map_err(|e| CoreError::InvalidParameter { field: "num_threads".into(), value: threads.to_string(), reason: e.to_string() })?;
+            let p = rayon::ThreadPoolBuilder::new().num_threads(threads - 1).build().map_err(|e| {
+                CoreError::InvalidParameter {
+                    field: "num_threads".into(),
+                    value: threads.to_string(),
+                    reason: e.to_string(),
+                }
+            })?;
             Some(p)
         } else {
             None
@@ -177,13 +211,21 @@ impl<T: Task> VecEnv<T> {
     /// Env i's task.
     pub fn task(&self, i: usize) -> Result<&T, CoreError> {
         let n = self.slots.len();
-        self.slots.get(i).map(|s| &s.env.task).ok_or(CoreError::DimensionMismatch { quantity: "env index", expected: n, got: i })
+        self.slots.get(i).map(|s| &s.env.task).ok_or(CoreError::DimensionMismatch {
+            quantity: "env index",
+            expected: n,
+            got: i,
+        })
     }
 
     /// Steps taken in env i's current episode.
     pub fn episode_steps(&self, i: usize) -> Result<u64, CoreError> {
         let n = self.slots.len();
-        self.slots.get(i).map(|s| s.steps).ok_or(CoreError::DimensionMismatch { quantity: "env index", expected: n, got: i })
+        self.slots.get(i).map(|s| s.steps).ok_or(CoreError::DimensionMismatch {
+            quantity: "env index",
+            expected: n,
+            got: i,
+        })
     }
 
     /// Resets every env (in parallel): env i with `seeds[i]` (None: the next episode of its
@@ -199,7 +241,11 @@ impl<T: Task> VecEnv<T> {
         for (i, (o, s)) in options.iter().cycle().zip(&self.slots).enumerate() {
             task.check_options(o)?;
             if seeds[i].is_none() && !s.env.is_seeded() {
-                return Err(CoreError::InvalidParameter { field: format!("seed[{i}]"), value: "None".into(), reason: "the first reset needs a seed".into() });
+                return Err(CoreError::InvalidParameter {
+                    field: format!("seed[{i}]"),
+                    value: "None".into(),
+                    reason: "the first reset needs a seed".into(),
+                });
             }
         }
         let d = self.obs_len;
@@ -216,10 +262,17 @@ impl<T: Task> VecEnv<T> {
     }
 
     /// Resets env `i` alone (seed and options as in [`Self::reset`]); writes its observation.
-    pub fn reset_env(&mut self, i: usize, seed: Option<u64>, options: &T::Options, obs: &mut [f32]) -> Result<(), CoreError> {
+    pub fn reset_env(
+        &mut self,
+        i: usize,
+        seed: Option<u64>,
+        options: &T::Options,
+        obs: &mut [f32],
+    ) -> Result<(), CoreError> {
         let n = self.slots.len();
         check_len("observation", self.obs_len, obs.len())?;
-        let slot = self.slots.get_mut(i).ok_or(CoreError::DimensionMismatch { quantity: "env index", expected: n, got: i })?;
+        let slot =
+            self.slots.get_mut(i).ok_or(CoreError::DimensionMismatch { quantity: "env index", expected: n, got: i })?;
         slot.env.reset(seed, options)?;
         slot.steps = 0;
         slot.needs_reset = false;
@@ -234,16 +287,30 @@ impl<T: Task> VecEnv<T> {
     pub fn step(&mut self, actions: &[f64], out: StepBuffers<'_>) -> Result<Vec<(usize, CoreError)>, CoreError> {
         let (n, d, k, a) = (self.slots.len(), self.obs_len, self.info_len, self.action_len);
         check_len("actions", n * a, actions.len())?;
-        for (name, len, want) in [("observations", out.obs.len(), n * d), ("infos", out.infos.len(), n * k), ("final_obs", out.final_obs.len(), n * d)] {
+        for (name, len, want) in [
+            ("observations", out.obs.len(), n * d),
+            ("infos", out.infos.len(), n * k),
+            ("final_obs", out.final_obs.len(), n * d),
+        ] {
             check_len(name, want, len)?;
         }
-        for (name, len) in [("rewards", out.rewards.len()), ("terminated", out.terminated.len()), ("truncated", out.truncated.len()), ("stepped", out.stepped.len()), ("reset", out.reset.len())] {
+        for (name, len) in [
+            ("rewards", out.rewards.len()),
+            ("terminated", out.terminated.len()),
+            ("truncated", out.truncated.len()),
+            ("stepped", out.stepped.len()),
+            ("reset", out.reset.len()),
+        ] {
             check_len(name, n, len)?;
         }
         let task = &self.slots[0].env.task;
         for (i, row) in actions.chunks(a).enumerate() {
             task.check_action(row).map_err(|e| match e {
-                CoreError::NonFinite { index, value, .. } => CoreError::InvalidParameter { field: format!("actions[{i}, {index}]"), value: value.to_string(), reason: "must be finite".into() },
+                CoreError::NonFinite { index, value, .. } => CoreError::InvalidParameter {
+                    field: format!("actions[{i}, {index}]"),
+                    value: value.to_string(),
+                    reason: "must be finite".into(),
+                },
                 other => other,
             })?;
         }
@@ -254,11 +321,21 @@ impl<T: Task> VecEnv<T> {
             .zip(out.final_obs.chunks_mut(d))
             .zip(out.rewards.iter_mut().zip(out.terminated.iter_mut()))
             .zip(out.truncated.iter_mut().zip(out.stepped.iter_mut().zip(out.reset.iter_mut())))
-            .map(|((((obs, info), final_obs), (reward, terminated)), (truncated, (stepped, reset)))| Row { obs, info, final_obs, reward, terminated, truncated, stepped, reset })
+            .map(|((((obs, info), final_obs), (reward, terminated)), (truncated, (stepped, reset)))| Row {
+                obs,
+                info,
+                final_obs,
+                reward,
+                terminated,
+                truncated,
+                stepped,
+                reset,
+            })
             .collect();
         let (mode, max) = (self.mode, self.max_episode_steps);
         let work: Vec<_> = self.slots.iter_mut().zip(rows).zip(actions.chunks(a)).collect();
-        let results = run_parallel(self.pool.as_ref(), work, |((slot, row), action)| step_one(slot, action, row, mode, max));
+        let results =
+            run_parallel(self.pool.as_ref(), work, |((slot, row), action)| step_one(slot, action, row, mode, max));
         let mut errors = Vec::new();
         for (i, r) in results.into_iter().enumerate() {
             if let Some(e) = r? {
@@ -297,7 +374,13 @@ fn run_parallel<W: Send, R: Send>(pool: Option<&rayon::ThreadPool>, work: Vec<W>
     results.into_inner().unwrap_or_default().into_iter().flatten().collect()
 }
 
-fn step_one<T: Task>(slot: &mut Slot<T>, action: &[f64], row: Row<'_>, mode: AutoresetMode, max: u64) -> Result<Option<CoreError>, CoreError> {
+fn step_one<T: Task>(
+    slot: &mut Slot<T>,
+    action: &[f64],
+    row: Row<'_>,
+    mode: AutoresetMode,
+    max: u64,
+) -> Result<Option<CoreError>, CoreError> {
     *row.reward = 0.0;
     *row.terminated = false;
     *row.truncated = false;
@@ -346,8 +429,15 @@ struct VecSnapshot {
 impl<T: SaveTask> VecEnv<T> {
     /// Every env (state, seed stream, episode clock) and the settings as snapshot bytes.
     pub fn to_snapshot_bytes(&self) -> Result<Vec<u8>, CoreError> {
-        let envs = self.slots.iter().map(|s| Ok((s.env.to_snapshot_bytes()?, s.steps, s.needs_reset))).collect::<Result<_, CoreError>>()?;
-        crate::snapshot::to_bytes("VecEnv", &VecSnapshot { envs, threads: self.threads, mode: self.mode, max_episode_steps: self.max_episode_steps })
+        let envs = self
+            .slots
+            .iter()
+            .map(|s| Ok((s.env.to_snapshot_bytes()?, s.steps, s.needs_reset)))
+            .collect::<Result<_, CoreError>>()?;
+        crate::snapshot::to_bytes(
+            "VecEnv",
+            &VecSnapshot { envs, threads: self.threads, mode: self.mode, max_episode_steps: self.max_episode_steps },
+        )
     }
 
     /// A vector env from [`Self::to_snapshot_bytes`]; it continues bit-identically.
