@@ -342,8 +342,9 @@ def test_the_report_names_exactly_the_tiers_whose_intervals_separate_two_grasps(
 
 def test_the_main_command_installs_every_package_the_benchmark_imports() -> None:
     """scripts/run_main.sh installs one extra into a fresh virtualenv; every third-party module
-    benchmark.py imports (but Ray, only for --ray) must come with it, directly or through its
-    dependencies: a missing one breaks the main command on a fresh machine only."""
+    benchmark.py or a module of its package (training/pinch_benchmark/) imports (but Ray, only for
+    --ray) must come with it, directly or through its dependencies: a missing one breaks the main
+    command on a fresh machine only."""
     import ast
     import re
     from importlib import metadata
@@ -364,12 +365,20 @@ def test_the_main_command_installs_every_package_the_benchmark_imports() -> None
         return {name for name, _ in seen}
 
     installed = closure("tendon_env", frozenset(extra.split(",")), set())
-    tree = ast.parse((ROOT / "training" / "benchmark.py").read_text())
-    modules = {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
-    modules |= {
-        n.module.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module and n.level == 0
-    }
-    third_party = modules - set(sys.stdlib_module_names) - {"tendon_env", "ray_cluster", "ray", "__future__"}
+    package = ROOT / "training" / "pinch_benchmark"
+    sources = [ROOT / "training" / "benchmark.py", *sorted(package.rglob("*.py"))]
+    assert len(sources) > 2, "the benchmark's package"
+    modules: set[str] = set()
+    for source in sources:
+        tree = ast.parse(source.read_text())
+        modules |= {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+        modules |= {
+            n.module.split(".")[0]
+            for n in ast.walk(tree)
+            if isinstance(n, ast.ImportFrom) and n.module and n.level == 0  # level > 0: within the package
+        }
+    local = {"tendon_env", package.name, "ray_cluster"}  # this repository's own code
+    third_party = modules - set(sys.stdlib_module_names) - local - {"ray", "__future__"}
     dists = metadata.packages_distributions()
     for mod in sorted(third_party):
         assert any(d.lower().replace("_", "-") in installed for d in dists[mod]), (

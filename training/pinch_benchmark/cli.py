@@ -1,0 +1,139 @@
+"""Evaluate pinch policies on the graded benchmark tiers of Pinch-v1 and write a report with
+plots and an animation per tier.
+
+    python training/benchmark.py --policy scripted --policy runs/ppo/best --episodes 200 --out results \\
+        [--tier hard ...] [--ray [auto|ADDRESS]]
+
+A policy is ``scripted`` (tendon_env.scripted.ScriptedPinch), ``random`` (uniform actions, seeded
+per episode: the floor), a training output directory holding ``model.zip``, ``vecnormalize.pkl``
+and ``config.yaml`` (training/train.py), or an RLlib policy exported by training/train_rllib.py
+(its ``best/`` or ``policy/``). The random policy always runs (``--no-random`` leaves it out).
+Every policy runs ``--episodes`` episodes on every tier (``--tier``, repeatable; default all of
+``tendon_env.envs.pinch.TIERS``), with the same seeds on every tier, starting at ``--seed``
+(default 900000): disjoint from training (``seed`` + env index) and evaluation (100000 + i) seeds.
+
+Writes ``OUT/benchmark.md`` (success by tier with 95 % Wilson intervals, then per tier: time to a
+stable grasp, grip-force RMS error against the target the observation shows, slip, peak tendon
+force, tendon-range and torque-scaling ticks), ``OUT/episodes.csv`` (one row per episode: its
+drawn conditions and results), ``OUT/success_vs_conditions.png`` (success against each varied
+condition, on the tier that varies it), ``OUT/traces.png`` and ``OUT/pinch_<tier>.gif`` (one
+episode per policy, side by side); ``--no-media`` writes only the report and the CSV. The same
+arguments give the same files.
+
+``--ray`` runs the episodes as Ray tasks (``pip install ".[ray]"``), ``--shard-size`` episodes
+each, on Ray started in this process, on this machine's cluster (``auto``) or on the cluster at
+``HOST:PORT``; the policy files travel with the tasks, so nodes need no shared filesystem. The
+report is byte-identical to the local run: every episode depends only on its tier and seed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from tendon_env.envs.pinch import TIERS
+
+from .distributed import run_on_ray
+from .media import animation, plots
+from .policies import Policy
+from .report import episodes_csv, markdown
+from .runner import Results, run_policy
+from .stats import metrics
+
+
+def parser() -> argparse.ArgumentParser:
+    """The command line of ``training/benchmark.py``."""
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument(
+        "--policy", action="append", required=True, help="'scripted', 'random' or a training output directory"
+    )
+    p.add_argument("--tier", action="append", choices=list(TIERS), help="a tier to run (repeatable; default: all)")
+    p.add_argument("--episodes", type=int, default=200, help="episodes per policy and tier (default 200)")
+    p.add_argument("--seed", type=int, default=900_000, help="first episode seed (default 900000)")
+    p.add_argument("--n-envs", type=int, default=8, help="native vector envs per policy (results do not depend on it)")
+    p.add_argument("--out", type=Path, default=Path("results"))
+    p.add_argument("--no-random", action="store_true", help="leave out the random policy (the floor)")
+    p.add_argument(
+        "--no-media", action="store_true", help="write only benchmark.md and episodes.csv (no plots, no GIFs)"
+    )
+    p.add_argument(
+        "--ray",
+        nargs="?",
+        const="",
+        default=None,
+        metavar="auto|ADDRESS",
+        help="run the episodes as Ray tasks: alone, on Ray started here; 'auto', on this machine's cluster; "
+        "HOST:PORT, on that cluster's head",
+    )
+    p.add_argument(
+        "--shard-size",
+        type=int,
+        default=25,
+        help="episodes per Ray task (default 25; the report does not depend on it)",
+    )
+    return p
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    """The arguments, checked (a bad one exits with the usage)."""
+    p = parser()
+    a = p.parse_args(argv)
+    if a.episodes < 1:
+        p.error("--episodes must be at least 1")
+    if a.n_envs < 1:
+        p.error("--n-envs must be at least 1")
+    if a.shard_size < 1:
+        p.error("--shard-size must be at least 1")
+    return a
+
+
+def run(a: argparse.Namespace, policies: list[Policy], tiers: list[str], seeds: list[int]) -> Results:
+    """Every policy's episodes on every tier, here or on Ray (``--ray``), with a progress bar and
+    the throughput on stderr."""
+    from tqdm import tqdm
+
+    results: Results = {t: {} for t in tiers}
+    total = len(tiers) * len(policies) * a.episodes
+    t0 = time.perf_counter()
+    with tqdm(total=total, desc="episodes") as bar:
+        if a.ray is not None:
+            results = run_on_ray(a.ray or None, policies, tiers, seeds, a.n_envs, a.shard_size, bar)
+        else:
+            for tier in tiers:
+                for pol in policies:
+                    results[tier][pol.name] = run_policy(pol, seeds, a.n_envs, bar, tier)
+    wall = time.perf_counter() - t0
+    print(f"{total} episodes in {wall:.1f} s ({total / wall:.2f} episodes/s)", file=sys.stderr)
+    return results
+
+
+def command_line(a: argparse.Namespace, tiers: list[str]) -> str:
+    """The command the report names: the policies, episodes, seed and (when given) tiers."""
+    tier_flags = "" if a.tier is None else " " + " ".join(f"--tier {t}" for t in tiers)
+    policies = " ".join("--policy " + s for s in a.policy)
+    return f"python training/benchmark.py {policies} --episodes {a.episodes} --seed {a.seed}{tier_flags}"
+
+
+def main(argv: list[str] | None = None) -> None:
+    a = parse_args(argv)
+    import torch
+
+    torch.set_num_threads(1)  # one intra-op thread: the same floating-point sums on every machine
+    a.out.mkdir(parents=True, exist_ok=True)
+    specs = ([] if a.no_random or "random" in a.policy else ["random"]) + a.policy
+    policies = [Policy(s) for s in specs]
+    tiers = [t for t in TIERS if t in (a.tier or TIERS)]
+    seeds = list(range(a.seed, a.seed + a.episodes))
+    results = run(a, policies, tiers, seeds)
+    rows = {tier: {name: metrics(eps) for name, eps in res.items()} for tier, res in results.items()}
+    (a.out / "episodes.csv").write_text(episodes_csv(results))
+    if not a.no_media:
+        plots(results, a.out)
+        for tier in tiers:
+            animation(policies, tier, seeds[0], a.out)
+    names = [pol.name for pol in policies]
+    report = markdown(rows, tiers, command_line(a, tiers), a.episodes, seeds, names, media=not a.no_media)
+    (a.out / "benchmark.md").write_text(report)
+    print(report)

@@ -1,0 +1,84 @@
+"""The policies the benchmark compares, loaded from their spec and acting on raw observations."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tendon_env.scripted import ScriptedPinch
+
+
+class Policy:
+    """A named policy acting on raw Pinch-v1 observations of N envs.
+
+    ``spec`` is ``scripted``, ``random``, an SB3 training output (``train.py --out`` or its
+    ``best/``) or an RLlib export (``train_rllib.py``'s ``best/`` or ``policy/``). The name in the
+    report comes from ``spec``; the files are read from ``root`` (default ``spec``: a Ray task
+    passes the copy it unpacked)."""
+
+    def __init__(self, spec: str, root: Path | None = None) -> None:
+        self.spec = spec
+        self._scripted, self._model, self._norm, self._random = None, None, None, False
+        self._residual: Any = None  # tendon_env.residual.Residual of a residual policy
+        if spec == "scripted":
+            self.name, self._scripted = "scripted", ScriptedPinch()
+            return
+        if spec == "random":
+            self.name, self._random = "random", True
+            return
+        run = Path(spec)
+        root = run if root is None else root
+        name = run.resolve().parent.name if run.name in ("best", "policy") else run.name
+        from tendon_env import rllib
+
+        if rllib.is_exported(root):
+            self._model, self.name = rllib.RLlibPolicy(root), f"rllib:{name}"
+            return
+        self._load_sb3(spec, root, name)
+
+    def _load_sb3(self, spec: str, root: Path, name: str) -> None:
+        """An SB3 training output: the model, its VecNormalize statistics and its config."""
+        import pickle
+
+        import yaml
+        from stable_baselines3 import PPO, SAC
+
+        missing = [f for f in ("model.zip", "vecnormalize.pkl", "config.yaml") if not (root / f).is_file()]
+        if missing:
+            raise SystemExit(
+                f"--policy {spec}: not a training output directory (missing {', '.join(missing)}); "
+                "give 'scripted', 'random', "
+                "a train.py --out (or its best/) or a train_rllib.py export (its best/ or policy/)"
+            )
+        cfg = yaml.safe_load((root / "config.yaml").read_text())
+        algo = cfg.get("algo", "ppo")
+        self._model = (SAC if algo == "sac" else PPO).load(root / "model.zip", device="cpu")
+        with open(root / "vecnormalize.pkl", "rb") as f:
+            self._norm = pickle.load(f)
+        if cfg.get("residual") is not None:  # a correction on top of the scripted grasp
+            from tendon_env.residual import Residual, residual_kwargs
+
+            self._residual = Residual(**residual_kwargs(cfg["residual"], deploy=True))
+            algo = f"{algo}+scripted"
+        self.name = f"{algo}:{name}"
+
+    def act(self, obs: np.ndarray, state: Any, starts: np.ndarray, seeds: np.ndarray) -> tuple[np.ndarray, Any]:
+        """Actions for N envs; ``starts`` marks envs whose episode (of seed ``seeds[i]``) began."""
+        if self._scripted is not None:
+            return self._scripted.predict(obs, state, starts)
+        if self._random:
+            # One generator per env, reseeded from the episode's seed: the actions of an episode
+            # do not depend on which env slot or shard runs it.
+            rngs = state if state is not None else [np.random.default_rng(0) for _ in range(len(obs))]
+            for i in np.flatnonzero(starts):
+                rngs[i] = np.random.default_rng(int(seeds[i]))
+            return np.stack([r.uniform(-1.0, 1.0, 6) for r in rngs]).astype(np.float32), rngs
+        if self._residual is not None:
+            aug, state = self._residual.observe(obs, state, starts)
+            residual, _ = self._model.predict(self._norm.normalize_obs(aug), deterministic=True)
+            return self._residual.act(residual, state), state
+        action, _ = self._model.predict(
+            obs if self._norm is None else self._norm.normalize_obs(obs), deterministic=True
+        )
+        return action, None

@@ -1,0 +1,103 @@
+"""The report's statistics: Wilson intervals and the rule that separates two policies, per-episode
+and per-tier metrics, success against a drawn condition."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .runner import DT_S, HOLD_FROM_S, Episode
+
+#: tier → policy name → its metrics (``metrics``).
+Rows = dict[str, dict[str, dict[str, float]]]
+
+
+def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """95 % Wilson score interval of a success rate."""
+    if n == 0:
+        return (math.nan, math.nan)
+    p = k / n
+    d = 1 + z * z / n
+    c = (p + z * z / (2 * n)) / d
+    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
+    return (c - h, c + h)
+
+
+def disjoint(lo_a: Any, hi_a: Any, lo_b: Any, hi_b: Any) -> Any:
+    """Whether two intervals are disjoint: the benchmark's rule for telling two policies apart
+    (elementwise on numpy arrays)."""
+    return (lo_a > hi_b) | (lo_b > hi_a)
+
+
+def separating_pairs(rows: Rows) -> dict[str, list[tuple[str, str]]]:
+    """Per tier, the pairs of grasps (random left out: it is the floor) whose 95 % intervals are
+    disjoint, better one first; every tier of ``rows``, in order, with its pairs (maybe none)."""
+    out: dict[str, list[tuple[str, str]]] = {}
+    for tier, res in rows.items():
+        names = [n for n in res if n != "random"]
+        out[tier] = [
+            (a, b) if res[a]["success"] > res[b]["success"] else (b, a)
+            for k, a in enumerate(names)
+            for b in names[k + 1 :]
+            if disjoint(res[a]["ci_lo"], res[a]["ci_hi"], res[b]["ci_lo"], res[b]["ci_hi"])
+        ]
+    return out
+
+
+def time_to_stable(e: Episode) -> float:
+    """Time from which the grip stays within the force band until the end [s] (nan: never)."""
+    idx = next((t for t in range(len(e.ok)) if all(e.ok[t:])), None)
+    return idx * DT_S if idx is not None and idx < len(e.ok) else math.nan
+
+
+def force_rms(e: Episode) -> float:
+    """RMS error of the grip force against the target shown at each step, over the hold [N]."""
+    h0 = int(HOLD_FROM_S / DT_S)
+    if len(e.force) <= h0:
+        return math.nan
+    return math.sqrt(float(np.mean((np.array(e.force[h0:]) - np.array(e.target[h0:])) ** 2)))
+
+
+def metrics(eps: list[Episode]) -> dict[str, float]:
+    """One policy's row of a tier's table, from its episodes on that tier."""
+    k = sum(e.success for e in eps)
+    lo, hi = wilson(k, len(eps))
+    stable = [t for t in map(time_to_stable, eps) if not math.isnan(t)]
+    rms = [r for r in map(force_rms, eps) if not math.isnan(r)]
+    ticks = sum(e.ticks for e in eps)
+    return {
+        "episodes": len(eps),
+        "success": k / len(eps),
+        "ci_lo": lo,
+        "ci_hi": hi,
+        "time_to_stable_s": float(np.median(stable)) if stable else math.nan,
+        "force_rms_n": float(np.median(rms)) if rms else math.nan,
+        "peak_tendon_n": float(np.max([e.peak_tendon_force_n for e in eps])),
+        "range_frac": sum(e.range_ticks for e in eps) / ticks,
+        "scaled_frac": sum(e.scaled_ticks for e in eps) / ticks,
+        "slip_mm": float(np.median([e.slip_m for e in eps])) * 1e3,
+        "slip_max_mm": float(np.max([e.slip_m for e in eps])) * 1e3,
+        "fell": sum(e.fell for e in eps) / len(eps),
+    }
+
+
+def success_curve(eps: list[Episode], key: str) -> tuple[list[Any], list[float], list[int]]:
+    """Success rate per value (categorical or small integers) or per quantile bin of ``key``."""
+    x = [e.conditions[key] for e in eps]
+    s = np.array([e.success for e in eps], float)
+    if isinstance(x[0], str) or len(set(x)) <= 6:
+        values = sorted(set(x), key=str)
+        groups = [[i for i, v in enumerate(x) if v == u] for u in values]
+        return values, [float(s[g].mean()) for g in groups], [len(g) for g in groups]
+    xa = np.asarray(x, float)
+    edges = np.unique(np.quantile(xa, np.linspace(0, 1, 6)))
+    mids, rates, counts = [], [], []
+    for a, b in zip(edges[:-1], edges[1:]):
+        m = (xa >= a) & ((xa < b) | (b == edges[-1]))
+        if m.any():
+            mids.append(float(xa[m].mean()))
+            rates.append(float(s[m].mean()))
+            counts.append(int(m.sum()))
+    return mids, rates, counts
