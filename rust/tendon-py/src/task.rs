@@ -8,8 +8,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 use tendon_core::CoreError;
 use tendon_sim::flat::write_readouts;
-use tendon_sim::task::layout::Float32Writer;
-use tendon_sim::task::{
+use tendon_task::layout::Float32Writer;
+use tendon_task::{
     AutoresetMode, Episodic, InfoRecord, InfoValue, Pinch, PinchConfig, PinchInfo, PinchOptions, StepBuffers, Task,
     VecEnv,
 };
@@ -22,15 +22,15 @@ fn from_py<T: serde::de::DeserializeOwned + Default>(obj: Option<&Bound<'_, PyAn
     match obj {
         None => Ok(T::default()),
         Some(o) if o.is_none() => Ok(T::default()),
-        Some(o) => tendon_sim::task::config::deserialize(&mut pythonize::Depythonizer::from_object(o)).py(),
+        Some(o) => tendon_task::config::deserialize(&mut pythonize::Depythonizer::from_object(o)).py(),
     }
 }
 
 /// The task of the keyword arguments `config` (a `tier` key picks the tier they override).
 fn build(config: Option<&Bound<'_, PyAny>>, sim_params: Option<&Bound<'_, PyAny>>) -> PyResult<Pinch> {
-    let table: tendon_sim::task::tiers::Table = from_py(config)?;
+    let table: tendon_task::tiers::Table = from_py(config)?;
     let params: SimParams = from_py(sim_params)?;
-    let config: PinchConfig = tendon_sim::task::tiers::from_table(table, &params.scene.object).py()?;
+    let config: PinchConfig = tendon_task::tiers::from_table(table, &params.scene.object).py()?;
     Pinch::new(config, params).py()
 }
 
@@ -499,7 +499,7 @@ impl PyPinchVector {
 /// The benchmark tiers of the pinch task: (name, description) pairs, easiest first.
 #[pyfunction]
 pub fn pinch_tiers() -> Vec<(&'static str, &'static str)> {
-    tendon_sim::task::tiers::TIERS.iter().map(|t| (*t, tendon_sim::task::tiers::describe(t))).collect()
+    tendon_task::tiers::TIERS.iter().map(|t| (*t, tendon_task::tiers::describe(t))).collect()
 }
 
 /// The keyword arguments that turn the default pinch task into tier `name` (the fields in which
@@ -515,10 +515,10 @@ pub fn pinch_tier_overrides<'py>(
         let params: SimParams = from_py(sim_params)?;
         let object = &params.scene.object;
         // The values as `config()` gives them (tuples for fixed-size arrays), for the keys that differ.
-        let full = pythonize::pythonize(py, &tendon_sim::task::tiers::tier(name, object).py()?)
+        let full = pythonize::pythonize(py, &tendon_task::tiers::tier(name, object).py()?)
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
         let d = PyDict::new(py);
-        for (k, _) in tendon_sim::task::tiers::differences(name, object).py()? {
+        for (k, _) in tendon_task::tiers::differences(name, object).py()? {
             d.set_item(&k, full.get_item(&k)?)?;
         }
         Ok(d)

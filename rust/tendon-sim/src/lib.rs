@@ -17,7 +17,6 @@ pub mod scene;
 pub mod sensing;
 pub mod sim;
 pub mod snapshot;
-pub mod task;
 
 pub use params::{FailureParams, ObjectParams, ObjectShape, SceneParams, SimParams, TimingParams};
 pub use randomize::{EpisodeConfig, PadPose, PlantError, RandomizationParams};

@@ -1,30 +1,12 @@
-//! Tasks: what an episode is — its configuration, the draw of each episode from a seed, the
-//! observation, reward, success, termination — above the physics of [`crate::Sim`].
-//!
-//! A task lives in tendon-sim rather than in a crate of its own: it needs `Sim` and nothing
-//! else, and a separate crate would add a boundary without a dependency to cut. Python only
-//! adapts a task to Gymnasium and SB3 (spaces from its [`layout::Layout`], docs from its config).
-//!
-//! The shape follows envpool: a task ([`Task`]) has a config with every knob and its default,
-//! a named observation layout and info record, and `reset`/`step`/`observe`; the generic
-//! [`vector::VecEnv`] (threads, seeding, autoreset, time limit) works for any task, and
-//! [`Episodic`] gives a single env the same seeding.
-
-pub mod conditions;
-pub mod config;
-pub mod layout;
-pub mod pinch;
-pub mod tiers;
-pub mod vector;
+//! The task contract: what a task gives the vector env ([`Task`], [`Transition`]), snapshots
+//! ([`SaveTask`]) and a single env's seed stream ([`Episodic`]).
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use tendon_core::CoreError;
 
-pub use config::{PinchConfig, PinchOptions};
-pub use layout::{Field, FieldSpec, InfoRecord, InfoValue, InfoVisitor, Layout, ObsSink};
-pub use pinch::{Pinch, PinchEpisode, PinchInfo};
-pub use vector::{AutoresetMode, StepBuffers, VecEnv};
+use crate::layout::{InfoRecord, Layout, ObsSink};
+use crate::pinch::Pinch;
 
 /// What one step gives besides the observation.
 #[derive(Debug, Clone, PartialEq)]

@@ -2,7 +2,7 @@
 //! random-action episodes and of a scripted grasp (a port of `python/tendon_env/scripted.py`,
 //! so that contacts, force control and the support withdrawal are exercised). Any change that
 //! claims to leave trajectories bit-identical must leave the printed hashes unchanged.
-//! `cargo run --release -p tendon-sim --example traj_hash -- [EPISODES] [STEPS]`
+//! `cargo run --release -p tendon-task --example traj_hash -- [EPISODES] [STEPS]`
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
@@ -14,7 +14,7 @@ use std::hash::{Hash, Hasher};
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use tendon_sim::task::{Episodic, InfoRecord, InfoValue, InfoVisitor, Pinch, PinchConfig, PinchOptions, Task};
+use tendon_task::{Episodic, InfoRecord, InfoValue, InfoVisitor, Pinch, PinchConfig, PinchOptions, Task};
 use tendon_sim::{Readouts, SimParams};
 
 /// FNV-1a over 64-bit words: stable across Rust versions, unlike `DefaultHasher`.
@@ -72,7 +72,7 @@ impl InfoVisitor for InfoHash<'_> {
 
 fn obs(h: &mut Fnv, task: &Pinch) {
     let mut o = vec![0.0f32; task.layout().len()];
-    task.observe(&mut tendon_sim::task::layout::Float32Writer::new(&mut o));
+    task.observe(&mut tendon_task::layout::Float32Writer::new(&mut o));
     for x in o {
         x.to_bits().hash(h);
     }

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 use tendon_core::{CartesianLaw, CoreError};
 
-use crate::params::ObjectShape;
+use tendon_sim::params::ObjectShape;
 
 /// A closed range [lo, hi] [unit of the field]; lo = hi fixes the value.
 pub type Range = [f64; 2];
@@ -314,7 +314,7 @@ impl PinchConfig {
     pub fn from_toml_str(text: &str) -> Result<Self, CoreError> {
         let table: toml::Table =
             text.parse().map_err(|e: toml::de::Error| CoreError::ConfigParse { message: e.to_string() })?;
-        super::tiers::from_table(table, &crate::params::ObjectParams::default())
+        crate::tiers::from_table(table, &tendon_sim::params::ObjectParams::default())
     }
 
     /// The controller law.

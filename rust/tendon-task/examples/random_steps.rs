@@ -1,5 +1,5 @@
 //! Random actions on the pinch task, resets included (what `bench/pinch_steps.py` measures,
-//! without Python): prints µs per env step. `cargo run --release -p tendon-sim --example random_steps -- [STEPS]`
+//! without Python): prints µs per env step. `cargo run --release -p tendon-task --example random_steps -- [STEPS]`
 //! Also a target for callgrind: `valgrind --tool=callgrind target/release/examples/random_steps 500`.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
@@ -10,7 +10,7 @@ static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use tendon_sim::task::{Episodic, Pinch, PinchConfig, PinchOptions, Task};
+use tendon_task::{Episodic, Pinch, PinchConfig, PinchOptions, Task};
 use tendon_sim::SimParams;
 
 fn main() {

@@ -7,8 +7,8 @@
 
 use tendon_core::CoreError;
 
-use super::config::{invalid, PinchConfig, ALL_SHAPES};
-use crate::params::ObjectParams;
+use crate::config::{invalid, PinchConfig, ALL_SHAPES};
+use tendon_sim::params::ObjectParams;
 
 /// A table of configuration keys (TOML's, also what Python keyword arguments convert to).
 pub use toml::Table;
@@ -115,7 +115,7 @@ pub fn from_table(mut table: toml::Table, object: &ObjectParams) -> Result<Pinch
     };
     let mut merged: Table = differences(&name, object)?.into_iter().collect();
     merged.extend(table);
-    let c: PinchConfig = super::config::deserialize(toml::Value::Table(merged))?;
+    let c: PinchConfig = crate::config::deserialize(toml::Value::Table(merged))?;
     c.validate()?;
     Ok(c)
 }

@@ -4,8 +4,8 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::needless_range_loop, missing_docs)]
 
-use tendon_sim::task::layout::{Float32Writer, InfoRecord};
-use tendon_sim::task::{AutoresetMode, Episodic, Pinch, PinchConfig, PinchOptions, StepBuffers, Task, VecEnv};
+use tendon_task::layout::{Float32Writer, InfoRecord};
+use tendon_task::{AutoresetMode, Episodic, Pinch, PinchConfig, PinchOptions, StepBuffers, Task, VecEnv};
 use tendon_sim::SimParams;
 
 fn task() -> Pinch {
@@ -98,7 +98,7 @@ fn single_rows(i: usize, seed: u64, steps: usize, max: u64, mode: AutoresetMode)
         let tr = env.task.step(&action(i, k));
         t += 1;
         let truncated = t >= max || tr.error.is_some();
-        let mut info = vec![0.0; tendon_sim::task::PinchInfo::fields().len()];
+        let mut info = vec![0.0; tendon_task::PinchInfo::fields().len()];
         tr.info.write_f64(&mut info);
         let mut row = Row {
             obs: obs_of(&env.task),

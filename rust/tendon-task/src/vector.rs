@@ -11,8 +11,8 @@ use std::sync::Mutex;
 use tendon_core::error::check_len;
 use tendon_core::CoreError;
 
-use super::layout::{Float32Writer, InfoRecord};
-use super::{Episodic, SaveTask, Task};
+use crate::layout::{Float32Writer, InfoRecord};
+use crate::task::{Episodic, SaveTask, Task};
 
 /// When a finished env is reset (Gymnasium's `AutoresetMode`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -434,7 +434,7 @@ impl<T: SaveTask> VecEnv<T> {
             .iter()
             .map(|s| Ok((s.env.to_snapshot_bytes()?, s.steps, s.needs_reset)))
             .collect::<Result<_, CoreError>>()?;
-        crate::snapshot::to_bytes(
+        tendon_sim::snapshot::to_bytes(
             "VecEnv",
             &VecSnapshot { envs, threads: self.threads, mode: self.mode, max_episode_steps: self.max_episode_steps },
         )
@@ -442,7 +442,7 @@ impl<T: SaveTask> VecEnv<T> {
 
     /// A vector env from [`Self::to_snapshot_bytes`]; it continues bit-identically.
     pub fn from_snapshot_bytes(bytes: &[u8]) -> Result<Self, CoreError> {
-        let s: VecSnapshot = crate::snapshot::from_bytes("VecEnv", bytes)?;
+        let s: VecSnapshot = tendon_sim::snapshot::from_bytes("VecEnv", bytes)?;
         let mut envs = Vec::with_capacity(s.envs.len());
         let mut clocks = Vec::with_capacity(s.envs.len());
         for (b, steps, needs_reset) in &s.envs {

@@ -1,5 +1,5 @@
 //! The generic vector env of the pinch task without Python: µs per env step for N envs on T
-//! threads, random actions, same-step autoreset. `cargo run --release -p tendon-sim --example vector_steps -- N T STEPS`
+//! threads, random actions, same-step autoreset. `cargo run --release -p tendon-task --example vector_steps -- N T STEPS`
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
@@ -9,7 +9,7 @@ static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use tendon_sim::task::{AutoresetMode, Pinch, PinchConfig, PinchOptions, StepBuffers, VecEnv};
+use tendon_task::{AutoresetMode, Pinch, PinchConfig, PinchOptions, StepBuffers, VecEnv};
 use tendon_sim::SimParams;
 
 fn main() {

@@ -11,13 +11,13 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use tendon_core::{CartesianTargets, CoreError, Law, Targets};
 
-use super::conditions::{draw_shape_index, ActionLine, EpisodeConditions, Sensors};
-use super::config::{PinchConfig, PinchOptions};
-use super::layout::{Field, InfoRecord, InfoValue, InfoVisitor, Layout, ObsSink};
-use super::{Task, Transition};
-use crate::params::SimParams;
-use crate::randomize::{draw_range, EpisodeConfig, RandomizationParams};
-use crate::sim::{PlantKind, Readouts, Sim, StepOutput};
+use crate::conditions::{draw_shape_index, ActionLine, EpisodeConditions, Sensors};
+use crate::config::{PinchConfig, PinchOptions};
+use crate::layout::{Field, InfoRecord, InfoValue, InfoVisitor, Layout, ObsSink};
+use crate::task::{Task, Transition};
+use tendon_sim::params::SimParams;
+use tendon_sim::randomize::{draw_range, EpisodeConfig, RandomizationParams};
+use tendon_sim::sim::{PlantKind, Readouts, Sim, StepOutput};
 
 /// Names of the reward terms, in the order they are summed.
 pub const REWARD_TERMS: [&str; 7] = ["approach", "force", "hold", "saturation", "excess_force", "drop", "in_band"];
@@ -227,12 +227,12 @@ impl Pinch {
             last: &self.last,
             seeds,
         };
-        crate::snapshot::to_bytes("Pinch", &snap)
+        tendon_sim::snapshot::to_bytes("Pinch", &snap)
     }
 
     /// A task (and its seed stream) from [`Self::to_snapshot_bytes`]; it continues bit-identically.
     pub fn from_snapshot_bytes(bytes: &[u8]) -> Result<(Self, Option<ChaCha8Rng>), CoreError> {
-        let s: PinchSnapshot = crate::snapshot::from_bytes("Pinch", bytes)?;
+        let s: PinchSnapshot = tendon_sim::snapshot::from_bytes("Pinch", bytes)?;
         let mut task = Self::new(s.config, s.sim.base_params().clone())?;
         task.sim = s.sim;
         task.episode = s.episode;
@@ -583,7 +583,7 @@ mod tests {
     use super::*;
 
     fn readouts() -> Readouts {
-        let mut r = crate::Sim::new(
+        let mut r = tendon_sim::Sim::new(
             SimParams::default(),
             RandomizationParams::default(),
             Law::Cartesian(tendon_core::CartesianLaw::Generic),

@@ -3,8 +3,8 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::needless_range_loop, missing_docs)]
 
-use tendon_sim::task::tiers::{tier, TIERS};
-use tendon_sim::task::{Pinch, PinchConfig, PinchOptions, Task};
+use tendon_task::tiers::{tier, TIERS};
+use tendon_task::{Pinch, PinchConfig, PinchOptions, Task};
 use tendon_sim::{ObjectParams, ObjectShape, Readouts, SimParams};
 
 fn task(config: PinchConfig) -> Pinch {
@@ -162,7 +162,7 @@ fn the_force_profile_drives_the_observed_target_and_the_rules() {
         let tr = t.step(&action(k));
         let want = t.episode().conditions.target_at(t.episode().target_force_n, (k + 1) as f64 * 0.02);
         assert_eq!(tr.info.target_force_n, want, "step {k}");
-        t.observe(&mut tendon_sim::task::layout::Float32Writer::new(&mut obs));
+        t.observe(&mut tendon_task::layout::Float32Writer::new(&mut obs));
         assert_eq!(obs[target_field], want as f32);
         targets.push(want);
     }

@@ -11,9 +11,9 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Exp, StandardNormal, UnitSphere};
 use serde::{Deserialize, Serialize};
 
-use super::config::{PinchConfig, Range};
-use crate::randomize::draw_range;
-use crate::sim::Readouts;
+use crate::config::{PinchConfig, Range};
+use tendon_sim::randomize::draw_range;
+use tendon_sim::sim::Readouts;
 
 /// Stream numbers of the episode seed (stream 0 is the randomiser's, 1… the scene conditions').
 mod stream {
