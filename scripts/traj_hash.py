@@ -3,7 +3,11 @@ info value of Pinch-v1 episodes — random actions, the scripted grasp, and the 
 on 1 and 2 threads. An optimisation that claims to keep trajectories bit-identical must leave
 every printed hash unchanged (compare against the output of the unmodified build).
 
-    python scripts/traj_hash.py [--episodes 20] [--steps 250]
+    python scripts/traj_hash.py [--episodes 20] [--steps 250] [--exclude KEY ...] [--rename NEW=OLD ...]
+
+``--exclude KEY`` leaves a dict key (and its ``_KEY`` mask) out of the hash, ``--rename NEW=OLD``
+hashes key NEW under its old name OLD (nested keys too): with them, a change that only adds or
+renames info keys can be compared with the hashes printed before it.
 """
 
 from __future__ import annotations
@@ -19,8 +23,20 @@ import tendon_env
 from tendon_env.scripted import ScriptedPinch
 
 
+EXCLUDE: set[str] = set()
+RENAME: dict[str, str] = {}
+
+
+def _renamed(key: str) -> str:
+    """A key under its old name (a Gymnasium mask ``_key`` too)."""
+    if key.startswith("_") and key[1:] in RENAME:
+        return "_" + RENAME[key[1:]]
+    return RENAME.get(key, key)
+
+
 def feed(h: Any, x: Any) -> None:
     if isinstance(x, dict):
+        x = {_renamed(k): v for k, v in x.items() if k not in EXCLUDE and k.lstrip("_") not in EXCLUDE}
         for k in sorted(x):
             h.update(k.encode())
             feed(h, x[k])
@@ -81,7 +97,11 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--episodes", type=int, default=20)
     p.add_argument("--steps", type=int, default=250)
+    p.add_argument("--exclude", action="append", default=[], help="a dict key to leave out of the hash")
+    p.add_argument("--rename", action="append", default=[], help="NEW=OLD: hash key NEW as OLD")
     a = p.parse_args()
+    EXCLUDE.update(a.exclude)
+    RENAME.update(dict(r.split("=", 1) for r in a.rename))
     rand, c1 = single(a.episodes, a.steps, False)
     print(f"random   {a.episodes}x{a.steps}: {rand} (contact steps {c1})")
     scr, c2 = single(5, a.steps, True)

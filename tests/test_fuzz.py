@@ -19,8 +19,8 @@ from hypothesis import strategies as st
 
 from tendon_env import ConfigError, SimulationError, _core, control
 
-DEFAULTS = _core.Pinch().config()
-FIELDS = _core.Pinch().observation_fields()
+DEFAULTS = _core.PinchSpec().config()
+FIELDS = _core.PinchSpec().observation_fields()
 LOW = np.concatenate([np.full(f["stop"] - f["start"], f["low"]) for f in FIELDS]).astype(np.float32)
 HIGH = np.concatenate([np.full(f["stop"] - f["start"], f["high"]) for f in FIELDS]).astype(np.float32)
 FUZZ = settings(

@@ -66,7 +66,7 @@ def test_to_action_inverts_the_env_mapping() -> None:
     env = gym.make("tendon_env/Pinch-v1").unwrapped
     rng = np.random.default_rng(0)
     a = rng.uniform(-1, 1, (5, 6))
-    t = np.array([env.task.targets_of(row) for row in a])
+    t = env.task_spec.targets_of(a)
     back = ScriptedPinch(env).to_action(t[:, :3], t[:, 6:])
     assert np.allclose(back, a, atol=1e-6)
 

@@ -105,7 +105,7 @@ def test_bad_input_raises_and_corrupts_nothing() -> None:
         env.step(np.zeros((n - 1, 6), np.float32))
     bad = np.zeros((n, 6), np.float32)
     bad[2, 4] = np.nan
-    with pytest.raises(ValueError, match=r"\(2, 4\)"):
+    with pytest.raises(ValueError, match=r"actions\[2\].*non-finite entries at \[4\]"):
         env.step(bad)
     with pytest.raises(TypeError):
         env.step(np.zeros((n, 6), dtype=complex))
@@ -123,7 +123,7 @@ def test_bad_input_raises_and_corrupts_nothing() -> None:
 
 def test_a_diverging_simulation_is_reported_truncated_and_reset() -> None:
     # Springs 10⁵ times too stiff for the 1 ms step diverge at once; that one env among healthy
-    # ones is left undisturbed is tested in Rust (tendon-sim tests/task.rs), where one env of a
+    # ones is left undisturbed is tested in Rust (tendon-task tests/task.rs), where one env of a
     # batch can be given other physics.
     n = 2
     env = tendon_env.make_vec(num_envs=n, sim_params={"core": {"actuation": {"spring": {"stiffness_n_per_m": 1.5e9}}}})
@@ -185,7 +185,7 @@ def test_reset_env_and_the_observation_layout_are_public() -> None:
     out = env.step(a)
     o1, r1, *_ = single.step(a[1])
     assert np.array_equal(out[0][1], o1) and out[1][1] == r1
-    with pytest.raises(ConfigError, match="i="):
+    with pytest.raises(ConfigError, match="env index"):
         env.reset_env(3)
     with pytest.raises(ConfigError, match="object_colour"):
         env.reset_env(0, options={"object_colour": "red"})
@@ -199,3 +199,53 @@ def test_sb3_get_attr_reads_the_task_configuration() -> None:
     assert venv.get_attr("observation_layout")[0] == venv.observation_layout
     with pytest.raises(AttributeError):
         venv.get_attr("no_such_thing")
+
+
+@pytest.mark.parametrize("form", ["arrays", "list"])
+def test_per_env_reset_options_equal_resetting_env_by_env(form: str) -> None:
+    n = 3
+    sizes = np.array([0.010, 0.012, 0.0135])
+    per_env = [{"object_size_m": float(s), "target_force_n": 3.0} for s in sizes]
+    options = {"object_size_m": sizes, "target_force_n": 3.0} if form == "arrays" else per_env
+    batch = tendon_env.make_vec(num_envs=n)
+    obs, info = batch.reset(seed=5, options=options)
+    one_by_one = tendon_env.make_vec(num_envs=n)
+    ref = [one_by_one.reset_env(i, 5 + i, per_env[i]) for i in range(n)]
+    assert np.array_equal(obs, np.stack([o for o, _ in ref]))
+    assert [info["scene"]["object"]["size_m"][i] for i in range(n)] == sizes.tolist()
+    assert (info["target_force_n"] == 3.0).all()
+    # Both continue alike.
+    a = np.zeros((n, 6))
+    assert_same(batch.step(a)[:4], one_by_one.step(a)[:4])
+    with pytest.raises(ValueError, match="leading axis"):
+        batch.reset(options={"object_size_m": sizes[:2]})
+    with pytest.raises(ConfigError, match=r"options\[1\]"):
+        batch.reset(options=[{}, {"object_size_m": -1.0}, {}])
+
+
+def test_sb3_vec_env_resets_all_envs_in_one_call_like_env_by_env() -> None:
+    from tendon_env.sb3 import TendonVecEnv
+
+    venv = TendonVecEnv(3)
+    venv.seed(11)
+    venv.set_options([{"object_size_m": 0.011}, {}, {"target_force_n": 4.5}])
+    obs = venv.reset()
+    ref = tendon_env.make_vec(num_envs=3)
+    rows = [ref.reset_env(i, 11 + i, o)[0] for i, o in enumerate([{"object_size_m": 0.011}, {}, {"target_force_n": 4.5}])]
+    assert np.array_equal(obs, np.stack(rows))
+    assert venv.reset_infos[2]["target_force_n"] == 4.5 and venv.reset_infos[0]["scene"]["object"]["size_m"] == 0.011
+
+
+def test_importing_tendon_env_builds_no_world() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import tendon_env, gymnasium as gym; from tendon_env import _core; "
+        "n = _core.scene_builds(); assert 'Reward' in tendon_env.PinchEnv.__doc__; tendon_env.envs.pinch.default_config(); "
+        "m = _core.scene_builds(); gym.make('tendon_env/Pinch-v1'); print(n, m, _core.scene_builds())"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    before, docs, env = map(int, out[-3:])
+    assert (before, docs) == (0, 0), "neither the import, the docstrings nor the default config build a world"
+    assert env >= 1, "the counter counts: an env builds its world"

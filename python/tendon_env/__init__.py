@@ -34,20 +34,21 @@ __all__ = [
 
 
 def _register() -> None:
-    for name, entry, vector, steps in [
-        ("tendon_env/Pinch-v1", "tendon_env.envs:PinchEnv", "tendon_env.vector:PinchVectorEnv", 250),
+    steps = _core.PinchSpec().max_episode_steps  # the task's episode length (no world is built)
+    for name, entry, vector, limit in [
+        ("tendon_env/Pinch-v1", "tendon_env.envs:PinchEnv", "tendon_env.vector:PinchVectorEnv", steps),
         ("tendon_env/FingerJoint-v0", "tendon_env.envs:FingerJointEnv", None, 500),
         ("tendon_env/FingerCartesian-v0", "tendon_env.envs:FingerCartesianEnv", None, 500),
     ]:
         if name not in gym.registry:
-            gym.register(id=name, entry_point=entry, vector_entry_point=vector, max_episode_steps=steps)
+            gym.register(id=name, entry_point=entry, vector_entry_point=vector, max_episode_steps=limit)
     for tier, name in TIER_IDS.items():
         if name not in gym.registry:
             gym.register(
                 id=name,
                 entry_point="tendon_env.envs:PinchEnv",
                 vector_entry_point="tendon_env.vector:PinchVectorEnv",
-                max_episode_steps=250,
+                max_episode_steps=steps,
                 kwargs={"tier": tier},
             )
 

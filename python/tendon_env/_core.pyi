@@ -14,6 +14,7 @@ __all__ = [
     "JOINT_LAWS",
     "PLANTS",
     "Pinch",
+    "PinchSpec",
     "PinchVector",
     "Sim",
     "Snapshot",
@@ -32,6 +33,7 @@ __all__ = [
     "pretension",
     "readout_layout",
     "routing_matrix",
+    "scene_builds",
     "step_fields",
     "tendon_forces_9",
 ]
@@ -54,7 +56,6 @@ class Sim:
     Args:
         params_json: JSON of tendon-sim ``SimParams`` (missing keys default; unknown keys raise
             ``ConfigError`` naming them).
-        randomization_json: JSON of ``RandomizationParams`` used by ``reset(seed)``.
         law_kind: ``"joint"`` or ``"cartesian"``.
         law: a name from ``JOINT_LAWS`` / ``CARTESIAN_LAWS``.
         plant: ``"rapier"``, ``"paper_free"`` or ``"paper_clamped"``.
@@ -66,7 +67,6 @@ class Sim:
     def __new__(
         cls,
         params_json: str = "{}",
-        randomization_json: str = "{}",
         law_kind: str = "cartesian",
         law: str = "generic",
         plant: str = "rapier",
@@ -81,13 +81,14 @@ class Sim:
     def control_dt_s(self) -> float:
         """Control tick [s]."""
     def params_json(self) -> str:
-        """The current episode's full parameters as JSON."""
-    def episode_json(self) -> str:
-        """The current episode (object, stiffness scale, pretension, radii scale) as JSON."""
-    def reset(self, seed: int) -> None:
-        """Resets to the episode the Rust randomiser draws from ``seed``."""
-    def reset_with(self, episode_json: str) -> None:
-        """Resets to an explicit episode. Raises ConfigError for invalid values."""
+        """The current scene's full parameters as JSON."""
+    def scene_json(self) -> str:
+        """The current scene (``EpisodeScene``: object, thumb pad, tendon stiffness scale,
+        pretension, radii scale, plant error) as JSON."""
+    def reset(self) -> None:
+        """Resets to the nominal scene."""
+    def reset_with(self, scene_json: str) -> None:
+        """Resets to an explicit scene (JSON of ``EpisodeScene``). Raises ConfigError for invalid values."""
     def set_support(self, enabled: bool) -> None:
         """Withdraws (False) or restores (True) the support under the object."""
     def step(self, targets: _F64, record: bool = False) -> tuple[_F64, _F64, dict[str, np.ndarray] | None]:
@@ -160,13 +161,13 @@ _F32 = npt.NDArray[np.float32]
 _Bools = npt.NDArray[np.bool_]
 
 @final
-class Pinch:
-    """One env of the pinch task (``tendon_sim::task::pinch``): config, seeded episode draws,
-    observation, reward, success and termination in Rust, one call per step.
+class PinchSpec:
+    """The pinch task's spec (``tendon_task::spec``), built from its configuration without a
+    simulation: layouts, the action and its map onto x_d / f_d, clocks, episode length, rewards.
 
     Args:
-        config: ``PinchConfig`` keyword arguments (missing keys default; an unknown or invalid
-            one raises ``ConfigError`` naming it).
+        config: ``PinchConfig`` keyword arguments (a ``tier`` key picks the tier they override;
+            an unknown or invalid one raises ``ConfigError`` naming it).
         sim_params: tendon-sim ``SimParams`` (nested dict, same rules).
     """
 
@@ -178,24 +179,71 @@ class Pinch:
     @staticmethod
     def info_fields() -> list[tuple[str, str]]:
         """Names and kinds (``"float"``, ``"bool"``, ``"int"``) of the per-step info entries."""
+    @staticmethod
+    def reward_terms() -> list[dict[str, str]]:
+        """The reward terms in the order they are summed: ``name``, ``weight`` (its keyword
+        argument), ``info`` (its step-info key), ``doc``."""
+    @property
+    def action_len(self) -> int:
+        """Length of an action."""
+    @property
+    def action_low(self) -> _F64:
+        """Lower bounds of the action."""
+    @property
+    def action_high(self) -> _F64:
+        """Upper bounds of the action."""
     @property
     def dt_s(self) -> float:
         """Policy period [s]."""
     @property
+    def ticks_per_step(self) -> int:
+        """Control ticks per policy step."""
+    @property
+    def max_episode_steps(self) -> int:
+        """Episode length [policy steps] (the registered TimeLimit)."""
+    @property
     def tendons(self) -> int:
         """Number of tendons m."""
+    @property
+    def thumb_pad_top_m(self) -> tuple[float, float, float]:
+        """The thumb pad's nominal top centre in the palm frame [m]: the origin of ``object_rel_pad``."""
+    @property
+    def tip_pad_radius_m(self) -> float:
+        """Radius of the fingertip pad, a sphere centred on the endpoint x [m]."""
+    def targets_of(self, actions: Any) -> _F64:
+        """The Cartesian targets x_d [m], ẋ_d [m/s], f_d [N] (9 values) of an action, or (n, 9)
+        of n actions; actions are clipped into their bounds."""
+    def action_of(self, x_d: Any, f_d: Any) -> _F64:
+        """The actions whose targets are x_d [m] and f_d [N] (each (3,) or (n, 3)), clipped into
+        the action bounds: (6,) or (n, 6)."""
+
+@final
+class Pinch:
+    """One env of the pinch task (``tendon_task::pinch``): config, seeded episode draws,
+    observation, reward, success and termination in Rust, one call per step.
+
+    Args:
+        config: ``PinchConfig`` keyword arguments (missing keys default; an unknown or invalid
+            one raises ``ConfigError`` naming it).
+        sim_params: tendon-sim ``SimParams`` (nested dict, same rules).
+        render_width, render_height: the frames of ``render`` [pixels] (1…4096).
+    """
+
+    def __new__(
+        cls,
+        config: dict[str, Any] | None = None,
+        sim_params: dict[str, Any] | None = None,
+        render_width: int = 256,
+        render_height: int = 256,
+    ) -> Self: ...
+    def spec(self) -> PinchSpec:
+        """The task's spec."""
     @property
     def is_seeded(self) -> bool:
         """Whether a seed was ever given to ``reset``."""
     @property
     def steps(self) -> int:
         """Steps since the last reset."""
-    @property
-    def thumb_pad_top_m(self) -> tuple[float, float, float]:
-        """The thumb pad's top centre in the palm frame [m]: the origin of ``object_rel_pad``."""
-    @property
-    def tip_pad_radius_m(self) -> float:
-        """Radius of the fingertip pad, a sphere centred on the endpoint x [m]."""
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[_F32, dict[str, Any]]:
         """Resets to the next episode of the seed stream (restarted at ``seed`` if given; the
         first reset needs one). ``options`` fix single episode values (``ConfigError`` if invalid).
@@ -206,25 +254,19 @@ class Pinch:
 
         Raises:
             TypeError: a non-real action dtype.
-            ValueError: a wrong shape or NaN/inf entries.
+            ValueError: a wrong shape or NaN/inf entries (the task names them).
             SimulationError: the simulation diverged (reset to continue).
         """
     def readouts(self) -> _F64:
         """The simulation's flat readouts (``readout_layout(tendons)``)."""
-    def targets_of(self, action: Any) -> _F64:
-        """The Cartesian targets x_d [m], ẋ_d [m/s], f_d [N] (9 values) of an action."""
-    def action_of(
-        self, x_d: tuple[float, float, float] | list[float], f_d: tuple[float, float, float] | list[float]
-    ) -> _F64:
-        """The action whose targets are x_d [m] and f_d [N], clipped into [-1, 1]."""
     def episode(self) -> dict[str, Any]:
-        """The current episode (``sim``: the scene's episode, ``target_force_n``)."""
-    def render(self, width: int, height: int) -> npt.NDArray[np.uint8]:
-        """An RGB frame (height, width, 3) of the scene."""
+        """The current episode (``scene``, ``target_force_n``, ``conditions``)."""
+    def render(self) -> npt.NDArray[np.uint8]:
+        """An RGB frame (render_height, render_width, 3) of the scene."""
     def snapshot_bytes(self) -> bytes:
         """The whole state as versioned bytes (``pickle`` and ``copy`` use them)."""
     @staticmethod
-    def from_snapshot_bytes(data: bytes) -> Pinch:
+    def from_snapshot_bytes(data: bytes, render_width: int = 256, render_height: int = 256) -> Pinch:
         """An object from ``snapshot_bytes()``; it continues bit-identically. ``ConfigError``
         for bytes of another format version or another kind of object."""
 
@@ -237,8 +279,8 @@ class PinchVector:
         num_envs: N ≥ 1.
         num_threads: pool size (0: all cores).
         autoreset_mode: ``"next_step"`` or ``"same_step"``.
-        max_episode_steps: the time limit.
-        config, sim_params: as for ``Pinch``.
+        max_episode_steps: the time limit (None: the task's ``max_episode_steps``).
+        config, sim_params, render_width, render_height: as for ``Pinch``.
     """
 
     def __new__(
@@ -246,37 +288,29 @@ class PinchVector:
         num_envs: int,
         num_threads: int = 0,
         autoreset_mode: str = "next_step",
-        max_episode_steps: int = 250,
+        max_episode_steps: int | None = None,
         config: dict[str, Any] | None = None,
         sim_params: dict[str, Any] | None = None,
+        render_width: int = 256,
+        render_height: int = 256,
     ) -> Self: ...
+    def spec(self) -> PinchSpec:
+        """The task's spec (every env shares it)."""
     @property
     def num_envs(self) -> int: ...
     @property
     def num_threads(self) -> int: ...
     @property
     def max_episode_steps(self) -> int: ...
-    @property
-    def obs_len(self) -> int: ...
-    @property
-    def info_len(self) -> int: ...
-    @property
-    def tendons(self) -> int: ...
-    @property
-    def dt_s(self) -> float: ...
-    def config(self) -> dict[str, Any]: ...
-    def observation_fields(self) -> list[dict[str, Any]]: ...
-    @staticmethod
-    def info_fields() -> list[tuple[str, str]]:
-        """Names and kinds of the info entries: the columns of ``step``'s ``infos``."""
-    def reset(self, seeds: list[int | None], options: dict[str, Any] | list[dict[str, Any]], obs: _F32) -> None:
+    def reset(self, seeds: list[int | None], options: Any, obs: _F32) -> None:
         """Resets every env in parallel (env i with ``seeds[i]``; None: the next episode of its
-        stream), writing the observations into ``obs`` (N × obs_len)."""
+        stream; ``options``: None, one mapping for all or a list of N), writing the observations
+        into ``obs`` (N × obs_len)."""
     def reset_env(self, i: int, seed: int | None, options: dict[str, Any] | None, obs: _F32) -> None:
         """Resets env i alone, writing its observation into ``obs`` (obs_len)."""
     def step(
         self,
-        actions: _F64,
+        actions: Any,
         obs: _F32,
         rewards: _F64,
         terminated: _Bools,
@@ -286,16 +320,22 @@ class PinchVector:
         reset: _Bools,
         final_obs: _F32,
     ) -> list[tuple[int, Exception]]:
-        """Steps every env (actions N × 6), autoresetting as the mode says, writing the
-        caller-owned buffers in place; returns (index, SimulationError) of envs that diverged."""
+        """Steps every env (actions N × action_len, any real dtype; TypeError for others,
+        ValueError for a wrong shape or non-finite entries), autoresetting as the mode says,
+        writing the caller-owned buffers in place; returns (index, SimulationError) of envs
+        that diverged."""
     def reset_info(self, i: int) -> dict[str, Any]:
         """Env i's reset info (as ``Pinch.reset`` returns it)."""
     def episode_steps(self, i: int) -> int: ...
     def readouts(self, i: int) -> _F64: ...
-    def render(self, i: int, width: int, height: int) -> npt.NDArray[np.uint8]: ...
+    def render(self, i: int, width: int | None = None, height: int | None = None) -> npt.NDArray[np.uint8]:
+        """An RGB frame of env i (the render size unless given)."""
     def snapshot_bytes(self) -> bytes:
         """The whole state as versioned bytes (``pickle`` and ``copy`` use them)."""
     @staticmethod
-    def from_snapshot_bytes(data: bytes) -> PinchVector:
+    def from_snapshot_bytes(data: bytes, render_width: int = 256, render_height: int = 256) -> PinchVector:
         """An object from ``snapshot_bytes()``; it continues bit-identically. ``ConfigError``
         for bytes of another format version or another kind of object."""
+
+def scene_builds() -> int:
+    """How many rapier worlds this process has built (a diagnostic: importing tendon_env builds none)."""

@@ -36,7 +36,7 @@ class TendonVecEnv(VecEnv):
         self.venv: PinchVectorEnv = make_vec(env_id, num_envs, autoreset_mode="same_step", **kwargs)
         super().__init__(num_envs, self.venv.single_observation_space, self.venv.single_action_space)
         self._actions: np.ndarray | None = None
-        self._step_keys = [name for name, _ in self.venv._venv.info_fields()]
+        self._step_keys = [name for name, _ in self.venv.info_fields]
 
     @property
     def observation_layout(self) -> dict[str, slice]:
@@ -45,12 +45,8 @@ class TendonVecEnv(VecEnv):
 
     # --- the VecEnv protocol ------------------------------------------------------------------
     def reset(self) -> np.ndarray:
-        obs = np.zeros((self.num_envs, *self.observation_space.shape), np.float32)
-        infos = []
-        for i in range(self.num_envs):
-            obs[i], info = self.venv.reset_env(i, self._seeds[i], dict(self._options[i]))
-            infos.append(info)
-        self.reset_infos = infos
+        obs, _ = self.venv.reset(seed=list(self._seeds), options=[dict(o) for o in self._options])
+        self.reset_infos = [self.venv.reset_info(i) for i in range(self.num_envs)]
         self._reset_seeds()
         self._reset_options()
         return obs

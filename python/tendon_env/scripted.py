@@ -18,15 +18,20 @@ import numpy as np
 from . import _core
 
 
-def task_config(env: Any) -> dict[str, Any]:
-    """The Pinch configuration of a single env, vector env or SB3 VecEnv (or {} for None)."""
-    if env is None:
-        return {}
-    for obj in (env, getattr(env, "unwrapped", None), getattr(env, "venv", None)):
-        if obj is not None and isinstance(getattr(obj, "config", None), dict):
-            return obj.config
-    venv = getattr(env, "venv", None)
-    return task_config(venv) if venv is not None and venv is not env else {}
+def task_spec(env: Any, sim_params: dict[str, Any] | None = None) -> Any:
+    """The task spec of a single env, vector env or SB3 VecEnv (``task_spec``, also through
+    wrappers), or the default Pinch-v1 spec (with ``sim_params``) for None."""
+    seen = set()
+    while env is not None and id(env) not in seen:
+        seen.add(id(env))
+        for obj in (env, getattr(env, "unwrapped", None)):
+            spec = getattr(obj, "task_spec", None)
+            if spec is not None and hasattr(spec, "action_of"):
+                return spec
+        env = getattr(env, "venv", None) or getattr(env, "env", None)
+    from ._convert import plain
+
+    return _core.PinchSpec(None, plain(sim_params))
 
 
 class ScriptedPinch:
@@ -84,14 +89,12 @@ class ScriptedPinch:
         slip_speed_m_s: float = 0.02,
         slip_boost: float = 0.1,
     ) -> None:
-        from ._convert import plain
-
-        self._task = _core.Pinch(plain(task_config(env)), plain(sim_params))
-        self.layout = {f["name"]: slice(f["start"], f["stop"]) for f in self._task.observation_fields()}
-        self.pad_top = np.asarray(self._task.thumb_pad_top_m, dtype=np.float64)
-        self.tip_radius = self._task.tip_pad_radius_m
-        self.step_m = approach_speed_m_s * self._task.dt_s
-        self.fast_step_m = fast_speed_m_s * self._task.dt_s
+        self._spec = task_spec(env, sim_params)
+        self.layout = {f["name"]: slice(f["start"], f["stop"]) for f in self._spec.observation_fields()}
+        self.pad_top = np.asarray(self._spec.thumb_pad_top_m, dtype=np.float64)
+        self.tip_radius = self._spec.tip_pad_radius_m
+        self.step_m = approach_speed_m_s * self._spec.dt_s
+        self.fast_step_m = fast_speed_m_s * self._spec.dt_s
         self.contact_force_n = contact_force_n
         self.lead_m = lead_m
         self.fast_lead_m = fast_lead_m
@@ -120,8 +123,7 @@ class ScriptedPinch:
 
     def to_action(self, x_d: np.ndarray, f_d: np.ndarray) -> np.ndarray:
         """SI targets (N, 3) → normalised actions (N, 6) by the task's inverse action map."""
-        x_d, f_d = np.atleast_2d(x_d), np.atleast_2d(f_d)
-        return np.array([self._task.action_of(x, f) for x, f in zip(x_d.tolist(), f_d.tolist())], dtype=np.float32)
+        return self._spec.action_of(np.atleast_2d(x_d), np.atleast_2d(f_d)).astype(np.float32)
 
     def predict(
         self,

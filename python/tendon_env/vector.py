@@ -3,7 +3,7 @@
 ``tendon_env.make_vec("tendon_env/Pinch-v1", num_envs=N)`` and
 ``gymnasium.make_vec("tendon_env/Pinch-v1", num_envs=N, vectorization_mode="vector_entry_point")``
 return a :class:`PinchVectorEnv`. Seeding, the time limit, the task rules and autoreset all run
-in Rust (``tendon_sim::task::vector``), the resets in parallel too. It is bit-identical to N
+in Rust (``tendon_task::vector``), the resets in parallel too. It is bit-identical to N
 single ``Pinch-v1`` envs seeded with ``seed + i`` (Gymnasium's convention), on any number of
 threads: the worlds share nothing.
 
@@ -11,6 +11,10 @@ Autoreset: ``autoreset_mode="next_step"`` (Gymnasium's default: the step after a
 resets that env, ignoring its action, and returns reward 0) or ``"same_step"`` (reset at once;
 ``infos["final_obs"]`` / ``infos["final_info"]`` hold the last observation and info). The
 TimeLimit (``max_episode_steps``, default 250) is applied inside.
+
+Per-env reset options: ``reset(options=...)`` takes one mapping for every env, a list of N
+(mappings or None), or a mapping whose numpy-array values are per env (a leading axis of N: env
+i gets row i, ``{"object_size_m": np.array([...])}``) and whose other values apply to every env.
 
 Faults: an env whose simulation diverges ends its episode with ``truncated=True`` and
 ``infos["error"]`` holding the message (mask ``infos["_error"]``); its observation is its last
@@ -25,19 +29,38 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _core
 from ._convert import plain
-from ._validation import check_choice, check_number
-from .envs.pinch import spaces_of
+from ._validation import check_choice
+from .envs.pinch import action_space_of, spaces_of
 from .errors import ConfigError
 
 ENV_ID = "tendon_env/Pinch-v1"
 _DTYPES = {"float": np.float64, "bool": np.bool_, "int": np.int64}
 _PY = {"float": float, "bool": bool, "int": int}
+_MODES = {AutoresetMode.NEXT_STEP: "next_step", AutoresetMode.SAME_STEP: "same_step", "NextStep": "next_step", "SameStep": "same_step"}
+
+
+def per_env_options(options: Any, n: int) -> Any:
+    """``reset`` options for the Rust batch: None, one mapping, or a list of N. In a mapping,
+    numpy arrays are per env (their leading axis has length N: env i gets row i) and every other
+    value applies to all envs (give a common ``object_offset_m`` as a list)."""
+    if not isinstance(options, dict) or not any(isinstance(v, np.ndarray) for v in options.values()):
+        return options
+    rows: list[dict[str, Any]] = [{} for _ in range(n)]
+    for k, v in options.items():
+        if isinstance(v, np.ndarray):
+            if v.ndim == 0 or len(v) != n:
+                raise ValueError(f"options[{k!r}] is per env: its leading axis must have length num_envs={n}, got shape {v.shape}")
+            for i in range(n):
+                rows[i][k] = v[i]
+        else:
+            for row in rows:
+                row[k] = v
+    return rows
 
 
 class PinchVectorEnv(VectorEnv):
@@ -47,7 +70,7 @@ class PinchVectorEnv(VectorEnv):
         num_envs: number of envs N.
         num_threads: threads stepping the batch (0: all cores).
         autoreset_mode: ``"next_step"`` or ``"same_step"`` (or a ``gymnasium.vector.AutoresetMode``).
-        max_episode_steps: truncation length (the registered TimeLimit of Pinch-v1).
+        max_episode_steps: truncation length (default: the task's ``max_episode_steps``).
         render_mode: ``"rgb_array"`` to render the first ``render_num_envs`` envs.
         **kwargs: every keyword argument of :class:`tendon_env.PinchEnv`.
 
@@ -62,7 +85,7 @@ class PinchVectorEnv(VectorEnv):
         *,
         num_threads: int = 0,
         autoreset_mode: str | AutoresetMode = "next_step",
-        max_episode_steps: int = 250,
+        max_episode_steps: int | None = None,
         sim_params: dict[str, Any] | None = None,
         render_mode: str | None = None,
         render_width: int = 256,
@@ -70,41 +93,34 @@ class PinchVectorEnv(VectorEnv):
         render_num_envs: int = 1,
         **task_kwargs: Any,
     ) -> None:
-        n = int(check_number("num_envs", num_envs, lo=1, hi=1_000_000, integer=True))
-        check_number("num_threads", num_threads, lo=0, hi=1024, integer=True)
-        check_number("max_episode_steps", max_episode_steps, lo=1, integer=True)
-        mode = autoreset_mode.value if isinstance(autoreset_mode, AutoresetMode) else autoreset_mode
-        mode = {"NextStep": "next_step", "SameStep": "same_step"}.get(mode, mode)
-        check_choice("autoreset_mode", mode, ("next_step", "same_step"))
+        mode = _MODES.get(autoreset_mode, autoreset_mode)
         if render_mode is not None:
             check_choice("render_mode", render_mode, ("rgb_array",))
-        if sim_params is not None and not isinstance(sim_params, dict):
-            raise ConfigError(
-                "sim_params must be a dict of tendon-sim parameters", field="sim_params", value=repr(sim_params)
-            )
-        self.render_num_envs = int(check_number("render_num_envs", render_num_envs, lo=1, hi=n, integer=True))
-        self.render_width = int(check_number("render_width", render_width, lo=1, hi=4096, integer=True))
-        self.render_height = int(check_number("render_height", render_height, lo=1, hi=4096, integer=True))
         self._venv = _core.PinchVector(
-            n, int(num_threads), mode, int(max_episode_steps), plain(task_kwargs), plain(sim_params)
+            num_envs, num_threads, mode, max_episode_steps, plain(task_kwargs), plain(sim_params), render_width, render_height
         )
+        n = self._venv.num_envs
+        if not 1 <= render_num_envs <= n:
+            raise ValueError(f"render_num_envs={render_num_envs!r} must lie in [1, num_envs={n}]")
+        self.render_num_envs = int(render_num_envs)
         self.num_envs = n
         self.autoreset_mode = AutoresetMode.NEXT_STEP if mode == "next_step" else AutoresetMode.SAME_STEP
-        self.max_episode_steps = int(max_episode_steps)
+        self.max_episode_steps = self._venv.max_episode_steps
         self.render_mode = render_mode
-        self.config: dict[str, Any] = self._venv.config()
+        spec = self._venv.spec()
+        self.config: dict[str, Any] = spec.config()
         self.observation_layout: dict[str, slice]
-        self.observation_layout, self.single_observation_space = spaces_of(self._venv.observation_fields())
-        self.single_action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
+        self.observation_layout, self.single_observation_space = spaces_of(spec.observation_fields())
+        self.single_action_space = action_space_of(spec)
         self.observation_space = batch_space(self.single_observation_space, n)
         self.action_space = batch_space(self.single_action_space, n)
         self.metadata = {
             "autoreset_mode": self.autoreset_mode,
             "render_modes": ["rgb_array"],
-            "render_fps": round(1.0 / self._venv.dt_s),
+            "render_fps": round(1.0 / spec.dt_s),
         }
-        self._info_fields = [(name, kind) for name, kind in self._venv.info_fields()]
-        d, k = self._venv.obs_len, self._venv.info_len
+        self._info_fields = list(spec.info_fields())
+        d, k = self.single_observation_space.shape[0], len(self._info_fields)
         self._obs = np.zeros((n, d), np.float32)
         self._final = np.zeros((n, d), np.float32)
         self._rewards = np.zeros(n)
@@ -121,6 +137,11 @@ class PinchVectorEnv(VectorEnv):
         return copy.deepcopy(self)
 
     @property
+    def task_spec(self) -> Any:
+        """The task's spec (``tendon_env._core.PinchSpec``), shared by every env."""
+        return self._venv.spec()
+
+    @property
     def num_threads(self) -> int:
         """Threads stepping the batch."""
         return self._venv.num_threads
@@ -128,20 +149,26 @@ class PinchVectorEnv(VectorEnv):
     @property
     def dt(self) -> float:
         """Policy period [s]."""
-        return self._venv.dt_s
+        return self.task_spec.dt_s
+
+    @property
+    def info_fields(self) -> list[tuple[str, str]]:
+        """Names and kinds (``float``, ``bool``, ``int``) of the step info's entries."""
+        return list(self._info_fields)
 
     # --- resets -------------------------------------------------------------------------------
     def reset(
-        self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
+        self, *, seed: int | list[int | None] | None = None, options: Any = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        """Resets every env: env i with ``seed + i`` (or ``seed[i]``), the same ``options`` for all."""
+        """Resets every env: env i with ``seed + i`` (or ``seed[i]``) and its options (one mapping
+        for all, a list of N, or a mapping of arrays with a leading axis of N)."""
         n = self.num_envs
         seeds = [None] * n if seed is None else [seed + i for i in range(n)] if isinstance(seed, int) else list(seed)
         if len(seeds) != n:
             raise ValueError(f"seed list has length {len(seeds)}, expected num_envs={n}")
         if not self._seeded:  # a fresh env without a seed gets one from the OS
             seeds = [s if s is not None else secrets.randbits(63) for s in seeds]
-        self._venv.reset(seeds, plain(options or {}), self._obs)
+        self._venv.reset(seeds, plain(per_env_options(options, n)), self._obs)
         self._seeded = True
         infos: dict[str, Any] = {}
         for i in range(n):
@@ -153,29 +180,22 @@ class PinchVectorEnv(VectorEnv):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """Resets env ``i`` alone to the episode of ``seed`` (None: the next of its stream), e.g.
         to schedule a fixed list of episodes over the envs; returns its observation and info."""
-        check_number("i", i, lo=0, hi=self.num_envs - 1, integer=True)
         if seed is None and not self._seeded:
             seed = secrets.randbits(63)
-        self._venv.reset_env(int(i), seed, plain(options), self._obs[i])
-        return self._obs[i].copy(), self._venv.reset_info(int(i))
+        row = np.zeros(self._obs.shape[1], np.float32)
+        self._venv.reset_env(i, seed, plain(options), row)
+        self._obs[i] = row
+        return row.copy(), self._venv.reset_info(i)
+
+    def reset_info(self, i: int) -> dict[str, Any]:
+        """What env ``i``'s last reset reported (its rest state and drawn episode), as one dict."""
+        return self._venv.reset_info(i)
 
     # --- steps --------------------------------------------------------------------------------
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         n = self.num_envs
-        a = np.asarray(actions)
-        if a.dtype.kind not in "fiu":
-            raise TypeError(f"actions must be real-valued, got dtype {a.dtype}")
-        if a.shape != (n, 6):
-            raise ValueError(f"actions must have shape {(n, 6)}, got {a.shape}")
-        a = np.ascontiguousarray(a, dtype=np.float64)
-        bad = ~np.isfinite(a)
-        if bad.any():
-            rows, cols = np.nonzero(bad)
-            raise ValueError(
-                f"actions have non-finite entries at (env, index) {list(zip(rows.tolist(), cols.tolist()))}"
-            )
         errors = self._venv.step(
-            a,
+            actions,
             self._obs,
             self._rewards,
             self._terminated,
@@ -216,19 +236,19 @@ class PinchVectorEnv(VectorEnv):
 
     def readouts(self, i: int) -> dict[str, np.ndarray]:
         """Env ``i``'s named simulation readouts after the last reset or step (palm frame, SI)."""
-        flat = self._venv.readouts(int(i))
-        return {k: flat[a:b] for k, (a, b) in _core.readout_layout(self._venv.tendons).items()}
+        flat = self._venv.readouts(i)
+        return {k: flat[a:b] for k, (a, b) in _core.readout_layout(self.task_spec.tendons).items()}
 
     # --- rendering ----------------------------------------------------------------------------
     def render(self) -> tuple[np.ndarray, ...] | None:
         """Frames of the first ``render_num_envs`` envs (``render_mode="rgb_array"``)."""
         if self.render_mode is None:
             return None
-        return tuple(self._venv.render(i, self.render_width, self.render_height) for i in range(self.render_num_envs))
+        return tuple(self._venv.render(i) for i in range(self.render_num_envs))
 
     def render_env(self, i: int, width: int | None = None, height: int | None = None) -> np.ndarray:
-        """An RGB frame of env ``i`` (any render mode)."""
-        return self._venv.render(int(i), int(width or self.render_width), int(height or self.render_height))
+        """An RGB frame of env ``i`` (any render mode; the render size unless given)."""
+        return self._venv.render(i, width, height)
 
 
 def make_vec(env_id: str = ENV_ID, num_envs: int = 1, **kwargs: Any) -> PinchVectorEnv:

@@ -43,7 +43,7 @@ Results = dict[str, dict[str, list[Episode]]]
 def drawn_conditions(info: dict[str, Any]) -> dict[str, float | str]:
     """The conditions an episode drew (from its reset info), flat, for plots and the CSV."""
     ep, c = info["scene"], info["conditions"]
-    o, plant = ep["object"], ep["plant_error"]
+    o, plant = ep["object"], ep["plant"]
     radii = np.asarray(plant["routing_radii_scale"], float)
     return {
         "shape": o["shape"],
@@ -57,7 +57,7 @@ def drawn_conditions(info: dict[str, Any]) -> dict[str, float | str]:
         "pull_n": c["pull_n"] if c["pulls"] else 0.0,
         "noise_scale": c["noise_scale"],
         "latency_steps": c["obs_latency_steps"] + c["action_latency_steps"],
-        "pad_friction": ep["thumb_pad"]["friction"],
+        "pad_friction": ep["pad"]["friction"],
         "plant_radii_error": float(np.max(np.abs(radii - 1.0))),
         "plant_stiffness_scale": plant["tendon_stiffness_scale"],
         "plant_pretension_scale": plant["pretension_scale"],

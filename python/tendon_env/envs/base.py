@@ -56,7 +56,7 @@ class FingerBaseEnv(gym.Env):
             )
         self.render_mode = render_mode
         self.render_width, self.render_height = int(render_width), int(render_height)
-        self._sim = _core.Sim(json.dumps(sim_params or {}), "{}", law_kind, law, plant)
+        self._sim = _core.Sim(json.dumps(sim_params or {}), law_kind, law, plant)
         self._plant = plant
         self._tendons = self._sim.tendons
         self._layout = {k: slice(a, b) for k, (a, b) in _core.readout_layout(self._tendons).items()}

@@ -99,7 +99,7 @@ class _ResearchEnv(FingerBaseEnv):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         reject_unknown("reset option", dict(options or {}))
-        self._sim.reset(int(self.np_random.integers(2**63)))
+        self._sim.reset()
         self._ro = self._sim.readouts()
         return self._obs(), self._state_info()
 
@@ -219,7 +219,7 @@ class FingerCartesianEnv(_ResearchEnv):
         reject_unknown("keyword argument", unknown)
 
         def bounds(_nominal: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
-            cfg = default_config()  # the action boxes of Pinch (tendon_sim::task::PinchConfig)
+            cfg = default_config()  # the action boxes of Pinch (tendon_task::PinchConfig)
             c, h = np.array(cfg["workspace_center_m"]), np.array(cfg["workspace_half_m"])
             return np.concatenate([c - h, cfg["force_low_n"]]), np.concatenate([c + h, cfg["force_high_n"]])
 

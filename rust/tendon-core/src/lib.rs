@@ -19,6 +19,7 @@
 #![allow(rustdoc::broken_intra_doc_links)]
 
 pub mod actuation;
+pub mod check;
 pub mod controller;
 pub mod error;
 pub mod experiments;

@@ -70,18 +70,14 @@ struct Check<'a>(&'a mut Vec<CoreError>);
 impl Check<'_> {
     fn test(&mut self, field: &str, value: f64, ok: bool, reason: &str) {
         if !value.is_finite() || !ok {
-            self.0.push(CoreError::InvalidParameter {
-                field: field.into(),
-                value: value.to_string(),
-                reason: reason.into(),
-            });
+            self.0.push(crate::check::invalid(field, value, reason));
         }
     }
     fn positive(&mut self, field: &str, v: f64) {
-        self.test(field, v, v > 0.0, "must be finite and > 0");
+        self.0.extend(crate::check::check_positive(field, v).err());
     }
     fn non_negative(&mut self, field: &str, v: f64) {
-        self.test(field, v, v >= 0.0, "must be finite and ≥ 0");
+        self.0.extend(crate::check::check_non_negative(field, v).err());
     }
 }
 

@@ -1,11 +1,14 @@
 //! `tendon_env._core`: the Python extension module. It only converts types and errors; all
-//! behaviour lives in tendon-core and tendon-sim.
+//! behaviour lives in tendon-core, tendon-sim and tendon-task.
 #![allow(missing_docs)] // pyo3 macro-generated items; the user docs are in `_core.pyi`.
 
 mod control;
+mod convert;
 mod errors;
+mod pinch;
 mod sim;
-mod task;
+mod spec;
+mod vector;
 
 use pyo3::prelude::*;
 
@@ -17,16 +20,24 @@ use pyo3::prelude::*;
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
+/// How many rapier worlds this process has built (a diagnostic: importing tendon_env builds none).
+#[pyfunction]
+fn scene_builds() -> u64 {
+    tendon_sim::scene::builds()
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::PySim>()?;
     m.add_class::<sim::PySnapshot>()?;
-    m.add_class::<task::PyPinch>()?;
-    m.add_class::<task::PyPinchVector>()?;
+    m.add_class::<spec::PyPinchSpec>()?;
+    m.add_class::<pinch::PyPinch>()?;
+    m.add_class::<vector::PyPinchVector>()?;
     m.add_function(wrap_pyfunction!(sim::readout_layout, m)?)?;
     m.add_function(wrap_pyfunction!(sim::step_fields, m)?)?;
-    m.add_function(wrap_pyfunction!(task::pinch_tiers, m)?)?;
-    m.add_function(wrap_pyfunction!(task::pinch_tier_overrides, m)?)?;
+    m.add_function(wrap_pyfunction!(spec::pinch_tiers, m)?)?;
+    m.add_function(wrap_pyfunction!(spec::pinch_tier_overrides, m)?)?;
+    m.add_function(wrap_pyfunction!(scene_builds, m)?)?;
     for f in [
         wrap_pyfunction!(control::routing_matrix, m)?,
         wrap_pyfunction!(control::pretension, m)?,

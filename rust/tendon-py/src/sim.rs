@@ -5,7 +5,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use tendon_core::{CartesianLaw, CartesianTargets, CoreError, JointLaw, JointTargets, Law, Targets};
 use tendon_sim::flat::{readout_fields, step_summary, write_readouts, STEP_FIELDS};
-use tendon_sim::{EpisodeConfig, PlantKind, RandomizationParams, Sim, SimParams, Snapshot, StepOutput};
+use tendon_sim::{EpisodeScene, PlantKind, Sim, SimParams, Snapshot, StepOutput};
 
 use crate::errors::{guard, IntoPy};
 
@@ -77,17 +77,15 @@ fn trace_dict<'py>(py: Python<'py>, out: &StepOutput, m: usize) -> PyResult<Opti
 
 #[pymethods]
 impl PySim {
-    /// Sim(params_json, randomization_json, law_kind, law, plant)
+    /// Sim(params_json, law_kind, law, plant)
     #[new]
-    #[pyo3(signature = (params_json = "{}", randomization_json = "{}", law_kind = "cartesian", law = "generic", plant = "rapier"))]
-    fn new(params_json: &str, randomization_json: &str, law_kind: &str, law: &str, plant: &str) -> PyResult<Self> {
+    #[pyo3(signature = (params_json = "{}", law_kind = "cartesian", law = "generic", plant = "rapier"))]
+    fn new(params_json: &str, law_kind: &str, law: &str, plant: &str) -> PyResult<Self> {
         guard(|| {
             let params: SimParams = serde_json::from_str(params_json).map_err(|e| json_err("params", e)).py()?;
-            let rand: RandomizationParams =
-                serde_json::from_str(randomization_json).map_err(|e| json_err("randomization", e)).py()?;
             let law = parse_law(law_kind, law).py()?;
             let plant: PlantKind = plant.parse().py()?;
-            Ok(Self { sim: Sim::new(params, rand, law, plant).py()? })
+            Ok(Self { sim: Sim::new(params, law, plant).py()? })
         })
     }
 
@@ -114,20 +112,20 @@ impl PySim {
         serde_json::to_string(self.sim.params()).map_err(|e| json_err("params", e)).py()
     }
 
-    /// The current episode as JSON.
-    fn episode_json(&self) -> PyResult<String> {
-        serde_json::to_string(self.sim.episode()).map_err(|e| json_err("episode", e)).py()
+    /// The current scene as JSON.
+    fn scene_json(&self) -> PyResult<String> {
+        serde_json::to_string(self.sim.scene()).map_err(|e| json_err("scene", e)).py()
     }
 
-    /// Resets to the episode drawn from `seed` by the Rust randomiser.
-    fn reset(&mut self, py: Python<'_>, seed: u64) -> PyResult<()> {
-        guard(|| py.detach(|| self.sim.reset(seed)).py())
+    /// Resets to the nominal scene.
+    fn reset(&mut self, py: Python<'_>) -> PyResult<()> {
+        guard(|| py.detach(|| self.sim.reset()).py())
     }
 
-    /// Resets to an explicit episode (JSON of `EpisodeConfig`).
-    fn reset_with(&mut self, py: Python<'_>, episode_json: &str) -> PyResult<()> {
+    /// Resets to an explicit scene (JSON of `EpisodeScene`).
+    fn reset_with(&mut self, py: Python<'_>, scene_json: &str) -> PyResult<()> {
         guard(|| {
-            let e: EpisodeConfig = serde_json::from_str(episode_json).map_err(|e| json_err("episode", e)).py()?;
+            let e: EpisodeScene = serde_json::from_str(scene_json).map_err(|e| json_err("scene", e)).py()?;
             py.detach(|| self.sim.reset_with(e)).py()
         })
     }

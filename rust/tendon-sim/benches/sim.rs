@@ -8,16 +8,10 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, Criterion};
 use tendon_core::{CartesianLaw, Law, Plant};
 use tendon_sim::pinch::{PinchPhase, ScriptedPinch};
-use tendon_sim::{PlantKind, RandomizationParams, Sim, SimParams};
+use tendon_sim::{PlantKind, Sim, SimParams};
 
 fn held_pinch() -> (Sim, ScriptedPinch) {
-    let mut sim = Sim::new(
-        SimParams::default(),
-        RandomizationParams::default(),
-        Law::Cartesian(CartesianLaw::Generic),
-        PlantKind::Rapier,
-    )
-    .unwrap();
+    let mut sim = Sim::new(SimParams::default(), Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).unwrap();
     let mut pinch = ScriptedPinch::new(&sim, 3.0);
     pinch.run(&mut sim, 75, 25).unwrap();
     assert_eq!(pinch.phase, PinchPhase::Hold);

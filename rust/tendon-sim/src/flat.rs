@@ -71,17 +71,6 @@ pub fn write_readouts(r: &Readouts, out: &mut Vec<f64>) {
     visit_readouts(r, |_, v| out.extend_from_slice(v));
 }
 
-/// Writes `r` into `out` (of length [`readout_len`]) in layout order.
-pub fn write_readouts_into(r: &Readouts, out: &mut [f64]) {
-    let mut at = 0;
-    visit_readouts(r, |_, v| {
-        if let Some(slot) = out.get_mut(at..at + v.len()) {
-            slot.copy_from_slice(v);
-        }
-        at += v.len();
-    });
-}
-
 /// Names of the step summary entries, in order.
 pub const STEP_FIELDS: [&str; 5] =
     ["ticks", "tension_saturated_ticks", "tendon_range_ticks", "torque_scaled_ticks", "peak_tendon_force_n"];
@@ -105,7 +94,6 @@ mod tests {
     fn layout_length_matches_what_is_written() {
         let sim = crate::Sim::new(
             Default::default(),
-            Default::default(),
             tendon_core::Law::Joint(tendon_core::JointLaw::Generic),
             crate::PlantKind::Rapier,
         )
@@ -114,8 +102,7 @@ mod tests {
         write_readouts(&sim.readouts(), &mut v);
         assert_eq!(v.len(), readout_len(8));
         assert_eq!(&v[..4], &sim.readouts().q);
-        let mut w = vec![f64::NAN; readout_len(8)];
-        write_readouts_into(&sim.readouts(), &mut w);
-        assert_eq!(v, w);
+        let fields = readout_fields(8);
+        assert_eq!(fields.iter().map(|(_, n)| n).sum::<usize>(), v.len());
     }
 }

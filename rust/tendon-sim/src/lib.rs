@@ -7,10 +7,10 @@
 #![allow(rustdoc::broken_intra_doc_links)]
 
 pub mod convert;
+pub mod episode_scene;
 pub mod flat;
 pub mod params;
 pub mod pinch;
-pub mod randomize;
 pub mod rapier_plant;
 pub mod render;
 pub mod scene;
@@ -18,7 +18,7 @@ pub mod sensing;
 pub mod sim;
 pub mod snapshot;
 
+pub use episode_scene::{EpisodeScene, PadPose, PlantError};
 pub use params::{FailureParams, ObjectParams, ObjectShape, SceneParams, SimParams, TimingParams};
-pub use randomize::{EpisodeConfig, PadPose, PlantError, RandomizationParams};
 pub use rapier_plant::RapierPlant;
 pub use sim::{AnyPlant, PlantKind, Readouts, Sim, Snapshot, StepOutput, TickTrace};

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 use tendon_core::{CoreError, Params};
 
-use crate::convert::check_positive;
+use tendon_core::check::{check_non_negative, check_positive, invalid};
 
 /// Shape of the grasped object.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -234,9 +234,7 @@ impl SimParams {
             check_positive(&format!("scene.link_masses_kg[{i}]"), *m)?;
         }
         for (i, d) in s.joint_damping_nms_per_rad.iter().enumerate() {
-            if !(d.is_finite() && *d >= 0.0) {
-                return Err(invalid(&format!("scene.joint_damping_nms_per_rad[{i}]"), *d, "must be finite and ≥ 0"));
-            }
+            check_non_negative(&format!("scene.joint_damping_nms_per_rad[{i}]"), *d)?;
         }
         check_positive("scene.link_radius_m", s.link_radius_m)?;
         check_positive("scene.tip_pad_radius_m", s.tip_pad_radius_m)?;
@@ -308,10 +306,6 @@ impl SimParams {
         check_positive("failure.max_joint_speed_rad_s", f.max_joint_speed_rad_s)?;
         Ok(())
     }
-}
-
-pub(crate) fn invalid(field: &str, value: f64, reason: &str) -> CoreError {
-    CoreError::InvalidParameter { field: field.into(), value: value.to_string(), reason: reason.into() }
 }
 
 #[cfg(test)]

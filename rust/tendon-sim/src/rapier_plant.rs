@@ -379,7 +379,7 @@ impl Plant for RapierPlant {
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
     use super::*;
-    use crate::randomize::PlantError;
+    use crate::episode_scene::PlantError;
 
     /// A plant whose routing radii differ from the nominal, at pretension.
     fn perturbed() -> (RapierPlant, Routing) {

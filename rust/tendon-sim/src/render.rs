@@ -161,7 +161,8 @@ impl Image {
     }
 }
 
-fn check_size(field: &str, value: usize) -> Result<(), CoreError> {
+/// Checks an image side (1..=[`MAX_IMAGE_SIZE`] pixels), naming its `field`.
+pub fn check_size(field: &str, value: usize) -> Result<(), CoreError> {
     if (1..=MAX_IMAGE_SIZE).contains(&value) {
         Ok(())
     } else {

@@ -151,12 +151,22 @@ fn unwrap_joint(h: Option<MultibodyJointHandle>) -> Result<MultibodyJointHandle,
     })
 }
 
+/// Worlds built by this process (see [`builds`]).
+static BUILDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// How many worlds [`build`] has built in this process: a diagnostic of what costs time (a
+/// task's spec builds none; an env builds one per reset).
+pub fn builds() -> u64 {
+    BUILDS.load(std::sync::atomic::Ordering::Relaxed)
+}
+
 /// Builds the world at the start posture.
 pub fn build(
     scene: &SceneParams,
     geometry: &FingerGeometry,
     timing: &TimingParams,
 ) -> Result<(World, Handles), CoreError> {
+    BUILDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let mut params = IntegrationParameters {
         dt: timing.control_dt_s / timing.physics_substeps as f64,
         num_solver_iterations: timing.solver_iterations,

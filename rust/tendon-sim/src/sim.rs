@@ -6,8 +6,8 @@ use std::str::FromStr;
 use nalgebra::{DVector, Vector3};
 use tendon_core::{Command, Controller, CoreError, Law, Measurement, PaperPlant, PaperPlantKind, Plant, Targets};
 
+use crate::episode_scene::{EpisodeScene, PlantError};
 use crate::params::SimParams;
-use crate::randomize::{EpisodeConfig, PlantError, RandomizationParams};
 use crate::rapier_plant::RapierPlant;
 
 /// Which plant the loop drives.
@@ -173,12 +173,11 @@ pub struct Snapshot(Box<Sim>);
 pub struct Sim {
     base: SimParams,
     params: SimParams,
-    randomization: RandomizationParams,
     law: Law,
     kind: PlantKind,
     controller: Controller,
     plant: AnyPlant,
-    episode: EpisodeConfig,
+    scene: EpisodeScene,
     tick: u64,
     last: Option<Command>,
     record: bool,
@@ -225,25 +224,18 @@ fn build(
 }
 
 impl Sim {
-    /// Validates everything and builds the nominal episode.
-    pub fn new(
-        params: SimParams,
-        randomization: RandomizationParams,
-        law: Law,
-        kind: PlantKind,
-    ) -> Result<Self, CoreError> {
-        randomization.validate()?;
+    /// Validates everything and builds the nominal scene.
+    pub fn new(params: SimParams, law: Law, kind: PlantKind) -> Result<Self, CoreError> {
         let (controller, plant) = build(&params, &PlantError::default(), law, kind)?;
-        let episode = EpisodeConfig::nominal(&params);
+        let scene = EpisodeScene::nominal(&params);
         Ok(Self {
             params: params.clone(),
             base: params,
-            randomization,
             law,
             kind,
             controller,
             plant,
-            episode,
+            scene,
             tick: 0,
             last: None,
             record: false,
@@ -252,20 +244,19 @@ impl Sim {
         })
     }
 
-    /// Draws an episode from `seed` and resets to it.
-    pub fn reset(&mut self, seed: u64) -> Result<(), CoreError> {
-        let cfg = self.randomization.sample(&self.base, seed);
-        self.reset_with(cfg)
+    /// Resets to the nominal scene.
+    pub fn reset(&mut self) -> Result<(), CoreError> {
+        self.reset_with(EpisodeScene::nominal(&self.base))
     }
 
-    /// Resets to a given episode.
-    pub fn reset_with(&mut self, episode: EpisodeConfig) -> Result<(), CoreError> {
-        let params = episode.apply(&self.base);
-        let (controller, plant) = build(&params, &episode.plant_error, self.law, self.kind)?;
+    /// Resets to `scene` (what an episode varies; validated here).
+    pub fn reset_with(&mut self, scene: EpisodeScene) -> Result<(), CoreError> {
+        let params = scene.apply(&self.base);
+        let (controller, plant) = build(&params, &scene.plant, self.law, self.kind)?;
         self.params = params;
         self.controller = controller;
         self.plant = plant;
-        self.episode = episode;
+        self.scene = scene;
         self.tick = 0;
         self.last = None;
         self.failed = None;
@@ -278,19 +269,19 @@ impl Sim {
         self.record = on;
     }
 
-    /// The parameters every episode starts from (before its episode is applied).
+    /// The parameters every episode starts from (before its scene is applied).
     pub fn base_params(&self) -> &SimParams {
         &self.base
     }
 
-    /// The parameters of the current episode.
+    /// The parameters of the current scene.
     pub fn params(&self) -> &SimParams {
         &self.params
     }
 
-    /// The current episode.
-    pub fn episode(&self) -> &EpisodeConfig {
-        &self.episode
+    /// The current scene.
+    pub fn scene(&self) -> &EpisodeScene {
+        &self.scene
     }
 
     /// The law.
@@ -569,7 +560,7 @@ mod tests {
     };
 
     fn sim_with(params: SimParams, kind: PlantKind) -> Sim {
-        Sim::new(params, RandomizationParams::default(), Law::Joint(JointLaw::Torque), kind).unwrap()
+        Sim::new(params, Law::Joint(JointLaw::Torque), kind).unwrap()
     }
 
     /// Joint targets holding the start posture.
@@ -578,8 +569,8 @@ mod tests {
     }
 
     fn with_error(sim: &mut Sim, error: PlantError) {
-        let mut e = EpisodeConfig::nominal(sim.base_params());
-        e.plant_error = error;
+        let mut e = EpisodeScene::nominal(sim.base_params());
+        e.plant = error;
         sim.reset_with(e).unwrap();
     }
 
@@ -665,9 +656,9 @@ mod tests {
         }
         // An invalid plant error is a typed error naming the field, not a panic.
         let mut sim = sim_with(SimParams::default(), PlantKind::Rapier);
-        let mut e = EpisodeConfig::nominal(sim.base_params());
-        e.plant_error.tendon_stiffness_scale = 0.0;
-        assert_eq!(field_of(sim.reset_with(e).unwrap_err()), "episode.plant_error.tendon_stiffness_scale");
+        let mut e = EpisodeScene::nominal(sim.base_params());
+        e.plant.tendon_stiffness_scale = 0.0;
+        assert_eq!(field_of(sim.reset_with(e).unwrap_err()), "scene.plant.tendon_stiffness_scale");
     }
 
     #[test]
@@ -729,7 +720,7 @@ mod tests {
         sim.set_object_force([0.0, 0.0, 0.2]).unwrap();
         assert_eq!(sim.rapier().unwrap().object_force(), [0.0, 0.0, 0.2]);
         // A reset rebuilds the world without it.
-        sim.reset(0).unwrap();
+        sim.reset().unwrap();
         assert_eq!(sim.rapier().unwrap().object_force(), [0.0; 3]);
     }
 
@@ -782,44 +773,38 @@ mod tests {
     }
 
     #[test]
-    fn sim_reset_draws_and_applies_the_conditions_reproducibly() {
-        let r = RandomizationParams {
-            object_shapes: vec![ObjectShape::Capsule],
-            object_yaw_rad: Some([-0.4, 0.4]),
-            thumb_pad_offset_m: Some([-0.002, 0.002]),
-            thumb_pad_tilt_rad: Some([-0.1, 0.1]),
-            thumb_pad_friction: Some([0.6, 1.0]),
-            plant_routing_radii_scale: Some([0.9, 1.1]),
-            plant_tendon_stiffness_scale: Some([0.8, 1.2]),
-            plant_pretension_scale: Some([0.8, 1.2]),
-            ..Default::default()
+    fn sim_reset_with_builds_the_scene_and_reset_returns_to_the_nominal_one() {
+        let mut e = EpisodeScene::nominal(&SimParams::default());
+        e.object.shape = ObjectShape::Capsule;
+        e.object.yaw_rad = 0.3;
+        e.pad = crate::PadPose { offset_m: [0.001, -0.0015, 0.0005], tilt_rad: [0.08, -0.05], friction: 0.7 };
+        e.plant = PlantError {
+            routing_radii_scale: [0.95, 1.05, 1.0, 0.9, 1.1],
+            tendon_stiffness_scale: 1.15,
+            pretension_scale: 0.9,
         };
-        let make =
-            || Sim::new(SimParams::default(), r.clone(), Law::Joint(JointLaw::Torque), PlantKind::Rapier).unwrap();
+        let make = || Sim::new(SimParams::default(), Law::Joint(JointLaw::Torque), PlantKind::Rapier).unwrap();
         let (mut a, mut b) = (make(), make());
-        a.reset(7).unwrap();
-        b.reset(7).unwrap();
-        let e = *a.episode();
-        assert_eq!(&e, b.episode());
+        a.reset_with(e).unwrap();
+        b.reset_with(e).unwrap();
+        assert_eq!(a.scene(), &e);
         let scene = &a.params().scene;
         assert_eq!(
             (scene.thumb_pad_tilt_rad, scene.thumb_pad_friction, scene.object.yaw_rad),
-            (e.thumb_pad.tilt_rad, e.thumb_pad.friction, e.object.yaw_rad)
+            (e.pad.tilt_rad, e.pad.friction, e.object.yaw_rad)
         );
         let plant = a.rapier().unwrap();
         let pad = &plant.world().colliders[plant.handles().thumb_pad_collider];
-        assert_eq!(pad.friction(), e.thumb_pad.friction);
+        assert_eq!(pad.friction(), e.pad.friction);
         // (angle_between is an acos: resolves ~1e-8 rad.)
-        assert!(pad.position().rotation.angle_between(crate::scene::thumb_pad_rotation(e.thumb_pad.tilt_rad)) < 1e-7);
+        assert!(pad.position().rotation.angle_between(crate::scene::thumb_pad_rotation(e.pad.tilt_rad)) < 1e-7);
         let obj = &plant.world().bodies[plant.handles().object];
         assert!(
-            obj.rotation().angle_between(crate::scene::object_start_rotation(e.thumb_pad.tilt_rad, e.object.yaw_rad))
-                < 1e-7
+            obj.rotation().angle_between(crate::scene::object_start_rotation(e.pad.tilt_rad, e.object.yaw_rad)) < 1e-7
         );
-        assert!(e.thumb_pad.tilt_rad.iter().all(|v| *v != 0.0) && e.object.yaw_rad != 0.0);
         assert_eq!(
             plant.actuation().spring.stiffness_n_per_m,
-            SimParams::default().core.actuation.spring.stiffness_n_per_m * e.plant_error.tendon_stiffness_scale
+            SimParams::default().core.actuation.spring.stiffness_n_per_m * e.plant.tendon_stiffness_scale
         );
         assert_eq!(a.controller().routing().matrix(), SimParams::default().core.routing().unwrap().matrix());
         let t = hold(&a);
@@ -827,8 +812,9 @@ mod tests {
             a.step(&t).unwrap();
             b.step(&t).unwrap();
         }
-        assert_eq!(a.readouts(), b.readouts());
-        b.reset(8).unwrap();
-        assert_ne!(a.episode(), b.episode());
+        assert_eq!(a.readouts(), b.readouts(), "the same scene steps alike");
+        b.reset().unwrap();
+        assert_eq!(b.scene(), &EpisodeScene::nominal(&SimParams::default()));
+        assert_eq!(b.params(), &SimParams::default());
     }
 }

@@ -11,7 +11,7 @@ use tendon_core::CoreError;
 pub const FORMAT: &str = "tendon_env.snapshot";
 /// Version of the format; bump it whenever a saved type changes shape.
 /// 2: object yaw, thumb pad tilt, episode pad pose and plant model error.
-pub const VERSION: u32 = 2;
+pub const VERSION: u32 = 3;
 
 #[derive(Serialize, Deserialize)]
 struct Header {

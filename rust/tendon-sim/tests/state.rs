@@ -7,20 +7,20 @@ mod common;
 use nalgebra::{DVector, Vector3};
 use tendon_core::{CartesianLaw, CartesianTargets, CoreError, JointLaw, JointTargets, Law, Targets};
 use tendon_sim::pinch::ScriptedPinch;
-use tendon_sim::{ObjectShape, PlantKind, RandomizationParams, Readouts, Sim, SimParams};
+use tendon_sim::{EpisodeScene, ObjectShape, PlantKind, Readouts, Sim, SimParams};
 
-fn randomized() -> RandomizationParams {
-    RandomizationParams {
-        object_shapes: vec![ObjectShape::Box, ObjectShape::Cylinder],
-        object_size_m: Some([0.009, 0.014]),
-        object_mass_kg: Some([0.01, 0.05]),
-        object_friction: Some([0.6, 1.0]),
-        object_offset_m: Some([-0.003, 0.003]),
-        tendon_stiffness_scale: Some([0.8, 1.2]),
-        pretension_n: Some([20.0, 30.0]),
-        routing_radii_scale: Some([0.95, 1.05]),
-        ..Default::default()
-    }
+/// A scene away from the nominal one in every field an episode varies.
+fn scene(size_m: f64, shape: ObjectShape) -> EpisodeScene {
+    let mut e = EpisodeScene::nominal(&SimParams::default());
+    e.object.shape = shape;
+    e.object.size_m = size_m;
+    e.object.mass_kg = 0.02;
+    e.object.friction = 0.7;
+    e.object.offset_m = [0.002, -0.001];
+    e.tendon_stiffness_scale = 1.1;
+    e.pretension_n = 27.0;
+    e.routing_radii_scale = 1.02;
+    e
 }
 
 /// 150 policy steps of a scripted pinch (support withdrawn at step 40), readouts after each.
@@ -39,31 +39,21 @@ fn rollout(sim: &mut Sim) -> Vec<Readouts> {
 }
 
 #[test]
-fn same_seed_same_trajectory_bit_for_bit() {
-    let make = || {
-        Sim::new(SimParams::default(), randomized(), Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).unwrap()
-    };
+fn same_scene_same_trajectory_bit_for_bit() {
+    let make = || Sim::new(SimParams::default(), Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).unwrap();
     let (mut a, mut b) = (make(), make());
-    a.reset(42).unwrap();
-    b.reset(42).unwrap();
-    assert_eq!(a.episode(), b.episode());
+    a.reset_with(scene(0.012, ObjectShape::Box)).unwrap();
+    b.reset_with(scene(0.012, ObjectShape::Box)).unwrap();
     let (ra, rb) = (rollout(&mut a), rollout(&mut b));
     assert_eq!(ra, rb, "readouts differ");
     let mut c = make();
-    c.reset(43).unwrap();
-    assert_ne!(a.episode(), c.episode(), "different seeds give different episodes");
-    assert_ne!(rollout(&mut c)[0], ra[0]);
+    c.reset_with(scene(0.011, ObjectShape::Cylinder)).unwrap();
+    assert_ne!(rollout(&mut c)[0], ra[0], "another scene steps otherwise");
 }
 
 #[test]
 fn snapshot_restore_continues_bit_identically() {
-    let mut sim = Sim::new(
-        SimParams::default(),
-        RandomizationParams::default(),
-        Law::Cartesian(CartesianLaw::Generic),
-        PlantKind::Rapier,
-    )
-    .unwrap();
+    let mut sim = Sim::new(SimParams::default(), Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).unwrap();
     let mut pinch = ScriptedPinch::new(&sim, 3.0);
     pinch.run(&mut sim, 60, 30).unwrap(); // in contact, support withdrawn
     let snap = sim.snapshot();
@@ -89,33 +79,23 @@ fn snapshot_restore_continues_bit_identically() {
 }
 
 #[test]
-fn randomization_samples_within_ranges_and_reset_applies_them() {
-    let r = randomized();
-    let mut sim =
-        Sim::new(SimParams::default(), r.clone(), Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).unwrap();
-    let mut shapes = std::collections::HashSet::new();
-    for seed in 0..40 {
-        sim.reset(seed).unwrap();
-        let e = *sim.episode();
-        assert!((0.009..=0.014).contains(&e.object.size_m));
-        assert!((0.01..=0.05).contains(&e.object.mass_kg));
-        assert!((20.0..=30.0).contains(&e.pretension_n));
-        assert!((0.8..=1.2).contains(&e.tendon_stiffness_scale));
-        shapes.insert(format!("{:?}", e.object.shape));
-        // Applied: the tendons start at the drawn pretension, the object at its drawn place.
+fn reset_with_applies_the_scene_and_rejects_an_invalid_one() {
+    let mut sim = Sim::new(SimParams::default(), Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).unwrap();
+    for (size, shape) in [(0.009, ObjectShape::Box), (0.014, ObjectShape::Cylinder), (0.011, ObjectShape::Sphere)] {
+        let e = scene(size, shape);
+        sim.reset_with(e).unwrap();
+        assert_eq!(sim.scene(), &e);
+        // Applied: the tendons start at the scene's pretension, the object at its place.
         let ro = sim.readouts();
         assert!(ro.tendon_forces.iter().all(|f| (f - e.pretension_n).abs() < 1e-9));
         let top = sim.params().scene.thumb_pad_top_m;
         assert!((ro.object_position[0] - top[0] - e.object.offset_m[0]).abs() < 1e-12);
+        assert_eq!(sim.params().scene.object, e.object);
     }
-    assert_eq!(shapes.len(), 2);
-    let bad = RandomizationParams { object_mass_kg: Some([0.05, 0.01]), ..Default::default() };
-    let err =
-        Sim::new(SimParams::default(), bad, Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier).err().unwrap();
-    assert!(
-        matches!(&err, CoreError::InvalidParameter { field, .. } if field == "randomization.object_mass_kg"),
-        "{err}"
-    );
+    let mut bad = scene(0.012, ObjectShape::Box);
+    bad.object.mass_kg = -0.01;
+    let err = sim.reset_with(bad).err().unwrap();
+    assert!(matches!(&err, CoreError::InvalidParameter { field, .. } if field == "scene.object.mass_kg"), "{err}");
 }
 
 #[test]
@@ -124,7 +104,7 @@ fn a_diverging_simulation_is_a_typed_error_not_nan() {
     let mut p = SimParams::default();
     p.core.actuation.spring.stiffness_n_per_m = 2e9;
     p.scene.link_masses_kg = [0.0005, 0.001, 0.001, 0.001];
-    let mut sim = Sim::new(p, RandomizationParams::default(), Law::Joint(JointLaw::Torque), PlantKind::Rapier).unwrap();
+    let mut sim = Sim::new(p, Law::Joint(JointLaw::Torque), PlantKind::Rapier).unwrap();
     let mut t = JointTargets::position(DVector::from_column_slice(&[0.0, 0.6, 0.8, 0.6]));
     t.tau_d[2] = 0.05;
     let before = sim.readouts();
@@ -151,7 +131,7 @@ fn a_diverging_simulation_is_a_typed_error_not_nan() {
     assert_eq!(r, before, "readouts show the last valid state (the failing step was the first)");
     // Further steps are refused until reset; reset recovers.
     assert_eq!(sim.step(&Targets::Joint(t.clone())).unwrap_err(), err);
-    sim.reset(0).unwrap();
+    sim.reset().unwrap();
     assert_eq!(sim.readouts().q, before.q);
 }
 

@@ -10,8 +10,8 @@ static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use tendon_task::{Episodic, Pinch, PinchConfig, PinchOptions, Task};
 use tendon_sim::SimParams;
+use tendon_task::{Episodic, Pinch, PinchConfig, PinchOptions, Task};
 
 fn main() {
     let steps: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(2000);

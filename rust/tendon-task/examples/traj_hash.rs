@@ -2,7 +2,9 @@
 //! random-action episodes and of a scripted grasp (a port of `python/tendon_env/scripted.py`,
 //! so that contacts, force control and the support withdrawal are exercised). Any change that
 //! claims to leave trajectories bit-identical must leave the printed hashes unchanged.
-//! `cargo run --release -p tendon-task --example traj_hash -- [EPISODES] [STEPS]`
+//! `cargo run --release -p tendon-task --example traj_hash -- [EPISODES] [STEPS] [EXCLUDED_INFO_KEY ...]`
+//! (info keys given after the numbers are left out of the hash: a change that only adds info
+//! entries can be compared with the hashes printed before it).
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
@@ -14,8 +16,8 @@ use std::hash::{Hash, Hasher};
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use tendon_task::{Episodic, InfoRecord, InfoValue, InfoVisitor, Pinch, PinchConfig, PinchOptions, Task};
 use tendon_sim::{Readouts, SimParams};
+use tendon_task::{Episodic, InfoRecord, InfoValue, InfoVisitor, Pinch, PinchConfig, PinchOptions, Task};
 
 /// FNV-1a over 64-bit words: stable across Rust versions, unlike `DefaultHasher`.
 struct Fnv(u64);
@@ -61,10 +63,13 @@ fn readouts(h: &mut Fnv, r: &Readouts) {
     (r.in_contact, r.support_enabled, r.tension_saturated, r.torque_scaled).hash(h);
 }
 
-struct InfoHash<'a>(&'a mut Fnv);
+struct InfoHash<'a>(&'a mut Fnv, &'a [String]);
 
 impl InfoVisitor for InfoHash<'_> {
     fn entry(&mut self, name: &'static str, value: InfoValue) {
+        if self.1.iter().any(|k| k == name) {
+            return;
+        }
         name.hash(self.0);
         f(self.0, value.as_f64());
     }
@@ -94,12 +99,13 @@ fn scripted(task: &Pinch, r: &Readouts, phase: &mut u8, x_d: &mut Option<[f64; 3
     } else {
         f_d[2] = -task.episode().target_force_n;
     }
-    task.action_of(x_d.unwrap(), f_d)
+    task.spec().action_of(x_d.unwrap(), f_d)
 }
 
 fn main() {
     let arg = |i: usize, d: usize| std::env::args().nth(i).and_then(|s| s.parse().ok()).unwrap_or(d);
     let (episodes, steps) = (arg(1, 20), arg(2, 250));
+    let excluded: Vec<String> = std::env::args().skip(3).collect();
     let mut env = Episodic::new(Pinch::new(PinchConfig::default(), SimParams::default()).unwrap());
     let mut total = Fnv(0xcbf2_9ce4_8422_2325);
     for (name, script) in [("random", false), ("scripted", true)] {
@@ -120,7 +126,7 @@ fn main() {
                 let t = env.task.step(&a);
                 f(&mut h, t.reward);
                 t.terminated.hash(&mut h);
-                t.info.visit(&mut InfoHash(&mut h));
+                t.info.visit(&mut InfoHash(&mut h, &excluded));
                 t.error.is_some().hash(&mut h);
                 readouts(&mut h, env.task.readouts());
                 obs(&mut h, &env.task);

@@ -9,8 +9,8 @@ static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use tendon_task::{AutoresetMode, Pinch, PinchConfig, PinchOptions, StepBuffers, VecEnv};
 use tendon_sim::SimParams;
+use tendon_task::{AutoresetMode, Pinch, PinchConfig, PinchOptions, StepBuffers, VecEnv};
 
 fn main() {
     let arg = |i: usize, d: usize| std::env::args().nth(i).and_then(|s| s.parse().ok()).unwrap_or(d);

@@ -2,12 +2,12 @@
 //! one place. Python's keyword arguments, the TOML file and `reset` options all go through it.
 
 use serde::{Deserialize, Serialize};
+pub use tendon_core::check::Range;
+use tendon_core::check::{check_count, check_in, check_non_negative, check_positive, check_range, invalid};
 use tendon_core::{CartesianLaw, CoreError};
-
 use tendon_sim::params::ObjectShape;
 
-/// A closed range [lo, hi] [unit of the field]; lo = hi fixes the value.
-pub type Range = [f64; 2];
+use crate::spec::REWARD_TERMS;
 
 /// Limits that every drawn episode value (its range in the config, or a `reset` option) must
 /// lie in: the scene's physically sensible envelope.
@@ -53,6 +53,8 @@ pub mod limits {
     pub const NOISE_STD: Range = [0.0, 10.0];
     /// Observation and action latency [policy steps].
     pub const LATENCY_STEPS: [u32; 2] = [0, 10];
+    /// Episode length [policy steps].
+    pub const EPISODE_STEPS: u64 = 1_000_000;
     /// Scale of a plant parameter against the controller's nominal model [1].
     pub const PLANT_SCALE: Range = [0.5, 1.5];
 }
@@ -82,6 +84,9 @@ pub struct PinchConfig {
     pub target_force_range_n: Range,
     /// Scale of the tendon stiffness drawn per episode [1].
     pub tendon_stiffness_scale_range: Range,
+    /// Episode length: an episode is cut (truncated) after this many policy steps, as
+    /// Gymnasium's TimeLimit (whose `max_episode_steps` overrides it) [policy steps].
+    pub max_episode_steps: u64,
     /// When the support under the object withdraws [s].
     pub support_withdraw_time_s: f64,
     /// How long the grip must hold for success [s].
@@ -190,6 +195,7 @@ impl Default for PinchConfig {
             object_offset_range_m: [-0.003, 0.003],
             target_force_range_n: [2.0, 5.0],
             tendon_stiffness_scale_range: [0.8, 1.2],
+            max_episode_steps: 250,
             support_withdraw_time_s: 1.0,
             success_window_s: 1.0,
             slip_limit_m: 0.005,
@@ -260,54 +266,6 @@ pub struct PinchOptions {
     pub object_yaw_rad: Option<f64>,
 }
 
-/// An invalid value of `field`.
-pub fn invalid(field: &str, value: impl ToString, reason: impl Into<String>) -> CoreError {
-    CoreError::InvalidParameter { field: field.into(), value: value.to_string(), reason: reason.into() }
-}
-
-fn check_in(field: &str, v: f64, [lo, hi]: Range) -> Result<(), CoreError> {
-    if v.is_finite() && v >= lo && v <= hi {
-        Ok(())
-    } else {
-        Err(invalid(field, v, format!("must be finite and lie in [{lo}, {hi}]")))
-    }
-}
-
-fn check_range(field: &str, r: Range, within: Range) -> Result<(), CoreError> {
-    check_in(field, r[0], within)?;
-    check_in(field, r[1], within)?;
-    if r[0] > r[1] {
-        return Err(invalid(field, format!("{r:?}"), "low exceeds high"));
-    }
-    Ok(())
-}
-
-fn check_count(field: &str, r: [u32; 2], [lo, hi]: [u32; 2]) -> Result<(), CoreError> {
-    if r[0] > r[1] {
-        return Err(invalid(field, format!("{r:?}"), "low exceeds high"));
-    }
-    if r[0] < lo || r[1] > hi {
-        return Err(invalid(field, format!("{r:?}"), format!("must lie in [{lo}, {hi}]")));
-    }
-    Ok(())
-}
-
-fn check_positive(field: &str, v: f64) -> Result<(), CoreError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(invalid(field, v, "must be finite and > 0"))
-    }
-}
-
-fn check_weight(field: &str, v: f64) -> Result<(), CoreError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(invalid(field, v, "must be finite and ≥ 0"))
-    }
-}
-
 impl PinchConfig {
     /// Parses TOML (missing keys default, unknown keys rejected) and validates.
     /// A `tier = "..."` key starts from that tier ([`super::tiers`]).
@@ -335,6 +293,13 @@ impl PinchConfig {
         check_range("tendon_stiffness_scale_range", self.tendon_stiffness_scale_range, limits::TENDON_STIFFNESS_SCALE)?;
         check_in("support_withdraw_time_s", self.support_withdraw_time_s, [0.0, 1e4])?;
         check_in("success_window_s", self.success_window_s, [0.0, 1e4])?;
+        if !(1..=limits::EPISODE_STEPS).contains(&self.max_episode_steps) {
+            return Err(invalid(
+                "max_episode_steps",
+                self.max_episode_steps,
+                format!("must lie in [1, {}]", limits::EPISODE_STEPS),
+            ));
+        }
         for (name, v) in [
             ("slip_limit_m", self.slip_limit_m),
             ("force_tolerance", self.force_tolerance),
@@ -358,8 +323,8 @@ impl PinchConfig {
                 ));
             }
         }
-        for (name, w) in self.weights() {
-            check_weight(&format!("w_{name}"), w)?;
+        for (term, w) in REWARD_TERMS.iter().zip(self.weights()) {
+            check_non_negative(term.weight, w)?;
         }
         self.validate_conditions()
     }
@@ -411,16 +376,16 @@ impl PinchConfig {
         ]
     }
 
-    /// The reward weights by term name, in the order of the reward terms.
-    pub fn weights(&self) -> [(&'static str, f64); 7] {
+    /// The reward weights, in the order of [`REWARD_TERMS`] (whose `weight` names the field).
+    pub fn weights(&self) -> [f64; 7] {
         [
-            ("approach", self.w_approach),
-            ("force", self.w_force),
-            ("hold", self.w_hold),
-            ("saturation", self.w_saturation),
-            ("excess_force", self.w_excess_force),
-            ("drop", self.w_drop),
-            ("in_band", self.w_in_band),
+            self.w_approach,
+            self.w_force,
+            self.w_hold,
+            self.w_saturation,
+            self.w_excess_force,
+            self.w_drop,
+            self.w_in_band,
         ]
     }
 }

@@ -1,7 +1,8 @@
-//! Named layouts of a task's observation and of its per-step info, generated from the one list
-//! that writes them: a task writes its observation through an [`ObsSink`] and its info through
-//! an [`InfoVisitor`]; running the same code into a recording sink gives the layout. Names,
-//! slices, bounds, units and the values written can never disagree.
+//! Named layouts of a task's observation and of its per-step info. A task declares its
+//! observation fields in one list (the pinch task's [`crate::spec::OBSERVATION`]), from which
+//! its spec builds the [`Layout`] and by which it writes the values into an [`ObsSink`]; it
+//! writes its info through an [`InfoVisitor`], whose default record gives the info's names and
+//! kinds. Names, slices, bounds, units and the values written come from one list each.
 
 use serde::Serialize;
 
@@ -45,14 +46,13 @@ pub struct Layout {
     len: usize,
 }
 
-impl ObsSink for Layout {
-    fn field(&mut self, field: &Field, values: &[f64]) {
-        self.fields.push(FieldSpec { field: *field, start: self.len, len: values.len() });
-        self.len += values.len();
-    }
-}
-
 impl Layout {
+    /// Appends `field` with `len` entries.
+    pub fn push(&mut self, field: Field, len: usize) {
+        self.fields.push(FieldSpec { field, start: self.len, len });
+        self.len += len;
+    }
+
     /// Every field in order.
     pub fn fields(&self) -> &[FieldSpec] {
         &self.fields
@@ -71,17 +71,6 @@ impl Layout {
     /// The field called `name`.
     pub fn get(&self, name: &str) -> Option<&FieldSpec> {
         self.fields.iter().find(|f| f.field.name == name)
-    }
-
-    /// Per-entry lower and upper bounds.
-    pub fn bounds(&self) -> (Vec<f64>, Vec<f64>) {
-        let mut lo = Vec::with_capacity(self.len);
-        let mut hi = Vec::with_capacity(self.len);
-        for f in &self.fields {
-            lo.extend(std::iter::repeat_n(f.field.low, f.len));
-            hi.extend(std::iter::repeat_n(f.field.high, f.len));
-        }
-        (lo, hi)
     }
 }
 
@@ -194,12 +183,12 @@ mod tests {
     }
 
     #[test]
-    fn the_layout_is_what_is_written_and_values_are_clipped() {
+    fn the_layout_places_each_field_and_values_are_clipped() {
         let mut layout = Layout::default();
-        write(&mut layout);
+        layout.push(A, 2);
+        layout.push(B, 1);
         assert_eq!(layout.len(), 3);
         assert_eq!((layout.get("b").unwrap().start, layout.get("b").unwrap().len), (2, 1));
-        assert_eq!(layout.bounds(), (vec![-1.0, -1.0, 0.0], vec![1.0, 1.0, 10.0]));
         let mut out = [f32::NAN; 3];
         write(&mut Float32Writer::new(&mut out));
         assert_eq!(out, [0.5, 1.0, 0.0]);

@@ -18,16 +18,24 @@
 #![warn(missing_docs)]
 #![allow(rustdoc::broken_intra_doc_links)]
 
-pub mod conditions;
 pub mod config;
+pub mod draw;
+pub mod episode;
 pub mod layout;
 pub mod pinch;
+pub mod rules;
+pub mod sensors;
+pub mod spec;
+pub mod streams;
 pub mod task;
 pub mod tiers;
 pub mod vector;
 
 pub use config::{PinchConfig, PinchOptions};
+pub use episode::{EpisodeConditions, PinchEpisode};
 pub use layout::{Field, FieldSpec, InfoRecord, InfoValue, InfoVisitor, Layout, ObsSink};
-pub use pinch::{Pinch, PinchEpisode, PinchInfo};
+pub use pinch::Pinch;
+pub use rules::PinchInfo;
+pub use spec::{PinchSpec, ACTION_LEN, REWARD_TERMS};
 pub use task::{Episodic, SaveTask, Task, Transition};
 pub use vector::{AutoresetMode, StepBuffers, VecEnv};

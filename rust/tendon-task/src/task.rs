@@ -37,9 +37,14 @@ pub trait Task: Clone + Send {
     fn check_options(&self, options: &Self::Options) -> Result<(), CoreError>;
     /// Starts the episode drawn from `episode_seed`, with `options` fixing single values.
     fn reset(&mut self, episode_seed: u64, options: &Self::Options) -> Result<(), CoreError>;
-    /// Checks an action's length and values.
+    /// Checks an action's length and that every entry is finite (naming each one that is not).
     fn check_action(&self, action: &[f64]) -> Result<(), CoreError> {
-        tendon_core::error::check_input("action", self.action_len(), action)
+        tendon_core::error::check_len("action", self.action_len(), action.len())?;
+        let bad: Vec<usize> = action.iter().enumerate().filter(|(_, v)| !v.is_finite()).map(|(i, _)| i).collect();
+        if bad.is_empty() {
+            return Ok(());
+        }
+        Err(tendon_core::check::invalid("action", format!("{action:?}"), format!("non-finite entries at {bad:?}")))
     }
     /// One step with `action` (already checked).
     fn step(&mut self, action: &[f64]) -> Transition<Self::Info>;

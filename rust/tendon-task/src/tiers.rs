@@ -7,7 +7,9 @@
 
 use tendon_core::CoreError;
 
-use crate::config::{invalid, PinchConfig, ALL_SHAPES};
+use tendon_core::check::invalid;
+
+use crate::config::{PinchConfig, ALL_SHAPES};
 use tendon_sim::params::ObjectParams;
 
 /// A table of configuration keys (TOML's, also what Python keyword arguments convert to).

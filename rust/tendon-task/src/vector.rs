@@ -96,6 +96,11 @@ pub struct VecEnv<T: Task> {
     action_len: usize,
 }
 
+/// An env index outside [0, n).
+fn bad_index(i: usize, n: usize) -> CoreError {
+    tendon_core::check::invalid("i", i, format!("env index must lie in [0, {n})"))
+}
+
 fn observe<T: Task>(task: &T, out: &mut [f32]) {
     task.observe(&mut Float32Writer::new(out));
 }
@@ -211,21 +216,13 @@ impl<T: Task> VecEnv<T> {
     /// Env i's task.
     pub fn task(&self, i: usize) -> Result<&T, CoreError> {
         let n = self.slots.len();
-        self.slots.get(i).map(|s| &s.env.task).ok_or(CoreError::DimensionMismatch {
-            quantity: "env index",
-            expected: n,
-            got: i,
-        })
+        self.slots.get(i).map(|s| &s.env.task).ok_or_else(|| bad_index(i, n))
     }
 
     /// Steps taken in env i's current episode.
     pub fn episode_steps(&self, i: usize) -> Result<u64, CoreError> {
         let n = self.slots.len();
-        self.slots.get(i).map(|s| s.steps).ok_or(CoreError::DimensionMismatch {
-            quantity: "env index",
-            expected: n,
-            got: i,
-        })
+        self.slots.get(i).map(|s| s.steps).ok_or_else(|| bad_index(i, n))
     }
 
     /// Resets every env (in parallel): env i with `seeds[i]` (None: the next episode of its
@@ -238,8 +235,17 @@ impl<T: Task> VecEnv<T> {
         }
         check_len("observations", n * self.obs_len, obs.len())?;
         let task = &self.slots[0].env.task;
+        let per_env = options.len() > 1;
         for (i, (o, s)) in options.iter().cycle().zip(&self.slots).enumerate() {
-            task.check_options(o)?;
+            // One set of options per env: the error names the env whose options are bad.
+            task.check_options(o).map_err(|e| match e {
+                CoreError::InvalidParameter { field, value, reason } if per_env => CoreError::InvalidParameter {
+                    field: field.replacen("options", &format!("options[{i}]"), 1),
+                    value,
+                    reason,
+                },
+                other => other,
+            })?;
             if seeds[i].is_none() && !s.env.is_seeded() {
                 return Err(CoreError::InvalidParameter {
                     field: format!("seed[{i}]"),
@@ -271,8 +277,7 @@ impl<T: Task> VecEnv<T> {
     ) -> Result<(), CoreError> {
         let n = self.slots.len();
         check_len("observation", self.obs_len, obs.len())?;
-        let slot =
-            self.slots.get_mut(i).ok_or(CoreError::DimensionMismatch { quantity: "env index", expected: n, got: i })?;
+        let slot = self.slots.get_mut(i).ok_or_else(|| bad_index(i, n))?;
         slot.env.reset(seed, options)?;
         slot.steps = 0;
         slot.needs_reset = false;
@@ -306,11 +311,9 @@ impl<T: Task> VecEnv<T> {
         let task = &self.slots[0].env.task;
         for (i, row) in actions.chunks(a).enumerate() {
             task.check_action(row).map_err(|e| match e {
-                CoreError::NonFinite { index, value, .. } => CoreError::InvalidParameter {
-                    field: format!("actions[{i}, {index}]"),
-                    value: value.to_string(),
-                    reason: "must be finite".into(),
-                },
+                CoreError::InvalidParameter { value, reason, .. } => {
+                    CoreError::InvalidParameter { field: format!("actions[{i}]"), value, reason }
+                }
                 other => other,
             })?;
         }

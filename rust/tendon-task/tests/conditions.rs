@@ -3,9 +3,9 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::needless_range_loop, missing_docs)]
 
+use tendon_sim::{ObjectParams, ObjectShape, Readouts, SimParams};
 use tendon_task::tiers::{tier, TIERS};
 use tendon_task::{Pinch, PinchConfig, PinchOptions, Task};
-use tendon_sim::{ObjectParams, ObjectShape, Readouts, SimParams};
 
 fn task(config: PinchConfig) -> Pinch {
     Pinch::new(config, SimParams::default()).expect("valid config")
@@ -61,7 +61,7 @@ fn turning_a_condition_on_leaves_the_default_draws_as_they_were() {
             sensing.draw(seed, &PinchOptions::default()).expect("draw"),
         );
         // The sensing tier changes nothing of the scene or the target.
-        assert_eq!((d.sim, d.target_force_n), (s.sim, s.target_force_n));
+        assert_eq!((d.scene, d.target_force_n), (s.scene, s.target_force_n));
         // The hard tier draws its own values, but from its own streams: the default draws are
         // still independent of which conditions are on.
         let h = hard.draw(seed, &PinchOptions::default()).expect("draw");
@@ -80,7 +80,7 @@ fn shapes_are_drawn_from_the_list_and_built_as_such() {
     let mut seen = Vec::new();
     for seed in 0..16 {
         reset(&mut t, seed);
-        let shape = t.episode().sim.object.shape;
+        let shape = t.episode().scene.object.shape;
         let plant = t.sim().rapier().expect("rapier");
         let collider = &plant.world().colliders[plant.handles().object_collider];
         match shape {
@@ -124,7 +124,7 @@ fn the_thumb_pad_pose_and_friction_are_drawn_and_applied() {
     let nominal = SimParams::default().scene.thumb_pad_top_m;
     for seed in 0..5 {
         reset(&mut t, seed);
-        let pad = t.episode().sim.thumb_pad;
+        let pad = t.episode().scene.pad;
         assert!(pad.offset_m.iter().all(|v| v.abs() <= 0.003) && pad.offset_m.iter().any(|v| *v != 0.0));
         assert!(pad.tilt_rad.iter().all(|v| v.abs() <= 0.1) && (0.5..=0.7).contains(&pad.friction));
         let plant = t.sim().rapier().expect("rapier");
@@ -194,7 +194,7 @@ fn free_flight_event(
     let mut found = Vec::new();
     for seed in 0..6 {
         reset(&mut t, seed);
-        let mass = t.episode().sim.object.mass_kg;
+        let mass = t.episode().scene.object.mass_kg;
         for k in 0..50 {
             let before: Readouts = t.readouts().clone();
             let free_before = untouched(&t);
@@ -328,7 +328,7 @@ fn model_error_changes_the_plant_and_leaves_the_controllers_model_nominal() {
     let r_nominal = nominal.sim().controller().routing().matrix().clone();
     let mut t = task(tier("model_error", &ObjectParams::default()).expect("tier"));
     reset(&mut t, 3);
-    let e = t.episode().sim.plant_error;
+    let e = t.episode().scene.plant;
     assert!(
         e.routing_radii_scale.iter().all(|s| (0.85..=1.15).contains(s))
             && e.routing_radii_scale.iter().any(|s| *s != 1.0)

@@ -4,9 +4,9 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::needless_range_loop, missing_docs)]
 
+use tendon_sim::SimParams;
 use tendon_task::layout::{Float32Writer, InfoRecord};
 use tendon_task::{AutoresetMode, Episodic, Pinch, PinchConfig, PinchOptions, StepBuffers, Task, VecEnv};
-use tendon_sim::SimParams;
 
 fn task() -> Pinch {
     Pinch::new(PinchConfig::default(), SimParams::default()).unwrap()
@@ -181,11 +181,14 @@ fn the_time_limit_truncates_and_options_fix_the_episode() {
     v.reset(&[Some(1), Some(2)], &[opts], &mut b.obs).unwrap();
     for i in 0..2 {
         let ep = v.task(i).unwrap().episode();
-        assert_eq!((ep.sim.object.size_m, ep.target_force_n, ep.sim.object.offset_m), (0.011, 3.5, [0.001, -0.002]));
+        assert_eq!(
+            (ep.scene.object.size_m, ep.target_force_n, ep.scene.object.offset_m),
+            (0.011, 3.5, [0.001, -0.002])
+        );
     }
     assert_ne!(
-        v.task(0).unwrap().episode().sim.object.mass_kg,
-        v.task(1).unwrap().episode().sim.object.mass_kg,
+        v.task(0).unwrap().episode().scene.object.mass_kg,
+        v.task(1).unwrap().episode().scene.object.mass_kg,
         "other values are still drawn"
     );
     for s in 0..5 {
@@ -211,7 +214,7 @@ fn a_reset_with_the_same_seed_gives_the_same_episode_and_other_seeds_differ() {
     let c = PinchConfig::default();
     for e in [a, b] {
         assert!(e.target_force_n >= c.target_force_range_n[0] && e.target_force_n <= c.target_force_range_n[1]);
-        assert!(e.sim.object.size_m >= c.object_size_range_m[0] && e.sim.object.size_m <= c.object_size_range_m[1]);
+        assert!(e.scene.object.size_m >= c.object_size_range_m[0] && e.scene.object.size_m <= c.object_size_range_m[1]);
     }
 }
 

@@ -2,13 +2,13 @@
 #![allow(dead_code, clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 use tendon_core::{Law, Targets};
-use tendon_sim::{PlantKind, RandomizationParams, Sim, SimParams, StepOutput};
+use tendon_sim::{PlantKind, Sim, SimParams, StepOutput};
 
 /// Largest tolerated tracking excursion of a measured tendon force outside [12, 100] N.
 pub const MAX_EXCURSION_N: f64 = 2.0;
 
 pub fn sim(params: SimParams, law: Law, plant: PlantKind) -> Sim {
-    let mut s = Sim::new(params, RandomizationParams::default(), law, plant).unwrap();
+    let mut s = Sim::new(params, law, plant).unwrap();
     s.set_recording(true);
     s
 }
