@@ -4,9 +4,10 @@ local cluster (``ray start`` nodes on 127.0.0.1 with 1 CPU each), interleaved.
 
     python bench/ray_benchmark.py [--episodes 50] [--rounds 3] [--shard-size 25]
 
-Each run evaluates the scripted grasp and the shipped PPO policy on ``--episodes`` episodes of
-the nominal and default tiers (the main command runs every tier, with a random policy too, on 200). Prints every run and the medians;
-the reports of all runs must be identical (checked). Needs ``pip install ".[ray]"``.
+Each run evaluates the scripted grasp and the shipped PPO policy on ``--episodes`` episodes of the
+nominal and default tiers (the main command runs every tier, with a random policy too, on 200).
+Prints every run and the medians; the reports of all runs must be identical (checked). Needs ``pip
+install ".[ray]"``.
 """
 
 from __future__ import annotations
@@ -72,7 +73,8 @@ def main() -> None:
         assert all(r == reports[0] for r in reports), "the reports differ"
     total = 4 * a.episodes
     print(
-        f"\n{total} episodes per run (2 policies × the nominal and default tiers × {a.episodes}), medians of {a.rounds} interleaved rounds; reports identical"
+        f"\n{total} episodes per run (2 policies × the nominal and default tiers × {a.episodes}), "
+        f"medians of {a.rounds} interleaved rounds; reports identical"
     )
     base = statistics.median(rates["local process"])
     for name, r in rates.items():

@@ -66,7 +66,8 @@ def main(argv: list[str] | None = None) -> int:
     growth = end - (warm if warm is not None else end)
     print(
         f"done: {done_steps} env steps, {episodes} episodes in {total:.0f} s ({done_steps / total:.0f} steps/s); "
-        f"RSS after warm-up {warm:.1f} MB, at the end {end:.1f} MB, growth {growth:+.1f} MB (limit {a.max_growth_mb} MB)",
+        f"RSS after warm-up {warm:.1f} MB, at the end {end:.1f} MB, "
+        f"growth {growth:+.1f} MB (limit {a.max_growth_mb} MB)",
         flush=True,
     )
     return 0 if growth <= a.max_growth_mb else 1

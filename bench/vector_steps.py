@@ -3,10 +3,10 @@
     python bench/vector_steps.py [--sizes 1 8 64 256] [--seconds 3] [--mem-envs 1024]
 
 For each N: the native vector env on 1 thread and on all threads; Gymnasium SyncVectorEnv and
-AsyncVectorEnv over single envs; SB3 DummyVecEnv and SubprocVecEnv (one process per env, as SB3
-runs it); a Python loop over N single envs.
-Random actions, resets included (async and subprocess variants run up to N = 64: one process per env). Prints medians of 3 timed windows per cell, then the memory
-per env of the native batch at ``--mem-envs`` envs (RSS growth / N).
+AsyncVectorEnv over single envs; SB3 DummyVecEnv and SubprocVecEnv (one process per env, as SB3 runs
+it); a Python loop over N single envs. Random actions, resets included (async and subprocess
+variants run up to N = 64: one process per env). Prints medians of 3 timed windows per cell, then
+the memory per env of the native batch at ``--mem-envs`` envs (RSS growth / N).
 """
 
 from __future__ import annotations

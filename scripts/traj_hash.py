@@ -22,7 +22,6 @@ import numpy as np
 import tendon_env
 from tendon_env.scripted import ScriptedPinch
 
-
 EXCLUDE: set[str] = set()
 RENAME: dict[str, str] = {}
 

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import copy
-
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -118,26 +116,31 @@ def test_every_observation_component_varies_over_a_random_rollout() -> None:
     assert (spread > 0).all(), f"constant entries: {np.flatnonzero(spread == 0).tolist()}"
 
 
+BAD_ACTIONS = [
+    (lambda n: np.full(n, np.nan), ValueError, "non-finite entries at \\[0, 1, 2, 3, 4, 5"),
+    (lambda n: np.array([0, 0, np.inf] + [0] * (n - 3)), ValueError, "non-finite entries at \\[2\\]"),
+    (lambda n: np.zeros(n - 1), ValueError, "shape \\(\\d,\\)"),
+    (lambda n: np.zeros((1, n)), ValueError, "shape \\(\\d,\\)"),
+    (lambda n: np.zeros(n, dtype=complex), TypeError, "real-valued"),
+    (lambda n: np.array(["a"] * n), TypeError, "real-valued"),
+    (lambda n: np.array([object()] * n), TypeError, "real-valued"),
+]
+
+
+@pytest.mark.parametrize(("action", "exc", "match"), BAD_ACTIONS)
 @pytest.mark.parametrize(
-    ("action", "exc", "match"),
-    [
-        (np.full(6, np.nan), ValueError, "non-finite entries at \\[0, 1, 2, 3, 4, 5\\]"),
-        (np.array([0, 0, np.inf, 0, 0, 0]), ValueError, "non-finite entries at \\[2\\]"),
-        (np.zeros(5), ValueError, "shape \\(6,\\)"),
-        (np.zeros((1, 6)), ValueError, "shape \\(6,\\)"),
-        (np.zeros(6, dtype=complex), TypeError, "real-valued"),
-        (np.array(["a"] * 6), TypeError, "real-valued"),
-        (np.array([object()] * 6), TypeError, "real-valued"),
-    ],
+    "env_id", ["tendon_env/Pinch-v1", "tendon_env/FingerJoint-v0", "tendon_env/FingerCartesian-v0"]
 )
-def test_bad_actions_raise_and_the_env_keeps_working(action, exc, match) -> None:
-    env = gym.make("tendon_env/Pinch-v1").unwrapped
+def test_bad_actions_raise_and_the_env_keeps_working(env_id, action, exc, match) -> None:
+    env = gym.make(env_id).unwrapped
     env.reset(seed=0)
-    before = env.task.readouts()
+    n = env.action_space.shape[0]
+    readouts = env.task.readouts if env_id.endswith("Pinch-v1") else env.sim.readouts
+    before = readouts()
     with pytest.raises(exc, match=match):
-        env.step(action)
-    assert np.array_equal(before, env.task.readouts()), "a rejected action changed nothing"
-    obs, *_ = env.step(np.zeros(6))
+        env.step(action(n))
+    assert np.array_equal(before, readouts()), "a rejected action changed nothing"
+    obs, *_ = env.step(np.zeros(n))
     assert np.isfinite(obs).all()
 
 

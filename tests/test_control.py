@@ -36,8 +36,8 @@ def ref_fk_jacobian(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     def fk(q):
         phi = np.cumsum(q[1:])
-        rho = sum(l * np.cos(p) for l, p in zip(L, phi))
-        h = sum(l * np.sin(p) for l, p in zip(L, phi))
+        rho = sum(length * np.cos(p) for length, p in zip(L, phi))
+        h = sum(length * np.sin(p) for length, p in zip(L, phi))
         return np.array([rho * np.cos(q[0]), rho * np.sin(q[0]), -h])
 
     eps = 1e-7

@@ -58,3 +58,23 @@ def test_reset_info_and_tick_arrays():
         ("tick_tip_force", 3),
     ]:
         assert step_info[key].shape == (20, cols)
+
+
+def test_the_observation_layout_comes_from_rust_and_names_every_entry() -> None:
+    for env_id, n_act in (("tendon_env/FingerJoint-v0", 8), ("tendon_env/FingerCartesian-v0", 6)):
+        env = gym.make(env_id, plant="paper_free").unwrapped
+        layout = env.observation_layout
+        assert list(layout) == [
+            "q",
+            "qdot",
+            "tendon_forces",
+            "joint_torques",
+            "tip_position",
+            "tip_velocity",
+            "tip_force",
+        ]
+        covered = sorted(i for s in layout.values() for i in range(s.start, s.stop))
+        assert covered == list(range(env.observation_space.shape[0]))
+        assert env.action_space.shape == (n_act,)
+        obs, _ = env.reset(seed=0)
+        assert np.array_equal(obs[layout["q"]], env.sim.readouts()[:4].astype(np.float32))

@@ -46,7 +46,7 @@ def test_the_tiers_are_the_issue_s_list_and_each_is_registered() -> None:
 def test_hard_turns_every_condition_on() -> None:
     hard = tier_overrides("hard")
     for tier in ("shapes", "force_tracking", "disturbances", "sensing", "model_error"):
-        for key, value in tier_overrides(tier).items():
+        for key in tier_overrides(tier):
             assert key in hard, (tier, key)
     assert set(hard["object_shapes"]) == {"box", "cylinder", "sphere", "capsule"}
 

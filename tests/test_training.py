@@ -78,7 +78,7 @@ def test_train_tiny_config_end_to_end_and_resume(tmp_path) -> None:
         "--out",
         str(bench),
     ]
-    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600, check=True)
+    subprocess.run(cmd, capture_output=True, text=True, timeout=600, check=True)
     rows = [line.split(" |")[0] for line in (bench / "benchmark.md").read_text().splitlines() if line.startswith("| ")]
     assert rows.count("| ppo:run") == 2 and rows.count("| scripted") == 2 and rows.count("| random") == 2, (
         done.stdout + done.stderr
@@ -119,7 +119,7 @@ def benchmark(out: Path, *extra: str) -> str:
         str(out),
         *extra,
     ]
-    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600, check=True)
+    subprocess.run(cmd, capture_output=True, text=True, timeout=600, check=True)
     return (out / "benchmark.md").read_text()
 
 

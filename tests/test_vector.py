@@ -66,7 +66,7 @@ def test_gymnasium_vector_behaviour() -> None:
     obs, info = env.reset(seed=0)
     assert obs.dtype == np.float32 and env.observation_space.contains(obs)
     assert info["_target_force_n"].all()
-    for t in range(5):
+    for _ in range(5):
         obs, rew, term, trunc, info = env.step(np.zeros((n, 6), np.float32))
         assert env.observation_space.contains(obs) and rew.dtype == np.float64 and term.dtype == np.bool_
         assert info["_reward_force"].all()
@@ -148,7 +148,7 @@ def test_sb3_vec_env_contract_and_learning(tmp_path) -> None:
     obs = venv.reset()
     d = venv.observation_space.shape[0]
     assert obs.shape == (4, d) and len(venv.reset_infos) == 4 and "target_force_n" in venv.reset_infos[0]
-    for t in range(20):
+    for _ in range(20):
         venv.step_async(np.zeros((4, 6), np.float32))
         obs, rew, done, infos = venv.step_wait()
     assert done.all()
@@ -231,7 +231,9 @@ def test_sb3_vec_env_resets_all_envs_in_one_call_like_env_by_env() -> None:
     venv.set_options([{"object_size_m": 0.011}, {}, {"target_force_n": 4.5}])
     obs = venv.reset()
     ref = tendon_env.make_vec(num_envs=3)
-    rows = [ref.reset_env(i, 11 + i, o)[0] for i, o in enumerate([{"object_size_m": 0.011}, {}, {"target_force_n": 4.5}])]
+    rows = [
+        ref.reset_env(i, 11 + i, o)[0] for i, o in enumerate([{"object_size_m": 0.011}, {}, {"target_force_n": 4.5}])
+    ]
     assert np.array_equal(obs, np.stack(rows))
     assert venv.reset_infos[2]["target_force_n"] == 4.5 and venv.reset_infos[0]["scene"]["object"]["size_m"] == 0.011
 
@@ -242,7 +244,8 @@ def test_importing_tendon_env_builds_no_world() -> None:
 
     code = (
         "import tendon_env, gymnasium as gym; from tendon_env import _core; "
-        "n = _core.scene_builds(); assert 'Reward' in tendon_env.PinchEnv.__doc__; tendon_env.envs.pinch.default_config(); "
+        "n = _core.scene_builds(); assert 'Reward' in tendon_env.PinchEnv.__doc__; "
+        "tendon_env.envs.pinch.default_config(); "
         "m = _core.scene_builds(); gym.make('tendon_env/Pinch-v1'); print(n, m, _core.scene_builds())"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()

@@ -9,7 +9,7 @@ from pinch_benchmark.distributed import pack, run_on_ray, run_shard
 from pinch_benchmark.media import PANELS, animation, plots
 from pinch_benchmark.policies import Policy
 from pinch_benchmark.report import HEADER, episodes_csv, markdown, separations, summary, table
-from pinch_benchmark.runner import DT_S, HOLD_FROM_S, Episode, drawn_conditions, run_policy
+from pinch_benchmark.runner import Episode, drawn_conditions, run_policy
 from pinch_benchmark.stats import (
     disjoint,
     force_rms,
@@ -21,9 +21,7 @@ from pinch_benchmark.stats import (
 )
 
 __all__ = [
-    "DT_S",
     "HEADER",
-    "HOLD_FROM_S",
     "PANELS",
     "Episode",
     "Policy",

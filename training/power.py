@@ -12,8 +12,9 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-from benchmark import disjoint, wilson  # its neighbour in training/: the report's interval and rule
 from scipy.stats import binom
+
+from benchmark import disjoint, wilson  # its neighbour in training/: the report's interval and rule
 
 
 def separation_probability(p_a: float, p_b: float, n: int) -> float:

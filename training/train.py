@@ -14,9 +14,10 @@ in every phase or only while it holds, low-passed with β (β' when evaluated an
 given), from observations low-passed with α, ``tendon_env.residual``).
 
 Writes into ``--out``: ``config.yaml`` (as run), ``model.zip`` + ``vecnormalize.pkl`` (final),
-``best/`` (best evaluation: model, statistics and config, loadable by benchmark.py), ``checkpoints/`` (periodic, with VecNormalize statistics),
-``eval.csv`` (steps, wall time, mean return, success rate), ``tb/`` (TensorBoard) and
-``learning_curve.png``. ``--resume`` continues from the newest checkpoint.
+``best/`` (best evaluation: model, statistics and config, loadable by benchmark.py),
+``checkpoints/`` (periodic, with VecNormalize statistics), ``eval.csv`` (steps, wall time, mean
+return, success rate), ``tb/`` (TensorBoard) and ``learning_curve.png``. ``--resume`` continues from
+the newest checkpoint.
 """
 
 from __future__ import annotations
@@ -25,8 +26,8 @@ import argparse
 import csv
 import shutil
 import time
-from pathlib import Path
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -36,7 +37,8 @@ from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
-from tendon_env.residual import CONFIG_KEYS as RESIDUAL_KEYS, Residual, ResidualVecEnv, residual_kwargs
+from tendon_env.residual import CONFIG_KEYS as RESIDUAL_KEYS
+from tendon_env.residual import Residual, ResidualVecEnv, residual_kwargs
 from tendon_env.sb3 import TendonVecEnv
 
 ALGOS = {"ppo": PPO, "sac": SAC}
@@ -299,7 +301,8 @@ def train(
     env.save(str(out / "vecnormalize.pkl"))
     plot_curve(out)
     print(
-        f"trained {model.num_timesteps} steps in {wall:.0f} s ({model.num_timesteps / max(wall, 1e-9):.0f} steps/s); outputs in {out}"
+        f"trained {model.num_timesteps} steps in {wall:.0f} s "
+        f"({model.num_timesteps / max(wall, 1e-9):.0f} steps/s); outputs in {out}"
     )
     if not (out / "best").exists():
         shutil.copytree(out, out / "best", ignore=shutil.ignore_patterns("best", "checkpoints", "tb"))

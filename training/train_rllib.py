@@ -108,9 +108,9 @@ def scalars(result: dict[str, Any], prefix: str = "") -> dict[str, float]:
 def evaluate_export(cfg: dict[str, Any], policy_dir: Path) -> tuple[float, float]:
     """``train.py``'s fixed-seed evaluation of an exported policy: mean return and success rate."""
     from stable_baselines3.common.vec_env import VecNormalize
+    from train import make_env
 
     from tendon_env.rllib import RLlibPolicy
-    from train import make_env
 
     ev = cfg.get("eval", {})
     env = VecNormalize(

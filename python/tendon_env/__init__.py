@@ -15,6 +15,9 @@ from .envs.pinch import TIER_IDS
 from .errors import ConfigError, SimulationError, TendonEnvError
 from .vector import PinchVectorEnv, make_vec
 
+#: The pinch task's spec from a config, without building a world (``tendon_task::PinchSpec``).
+PinchSpec = _core.PinchSpec
+
 __version__ = _core.__version__
 
 __all__ = [
@@ -27,6 +30,7 @@ __all__ = [
     "ConfigError",
     "SimulationError",
     "control",
+    "PinchSpec",
     "PinchVectorEnv",
     "make_vec",
     "__version__",

@@ -4,10 +4,9 @@ they stand on. All arrays are fresh float64 (uint8 for frames); units are SI."""
 
 from typing import Any, Final
 
-from typing_extensions import Self, final
-
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import Self, final
 
 __all__ = [
     "CARTESIAN_LAWS",
@@ -16,6 +15,7 @@ __all__ = [
     "Pinch",
     "PinchSpec",
     "PinchVector",
+    "Research",
     "Sim",
     "Snapshot",
     "__version__",
@@ -269,6 +269,61 @@ class Pinch:
     def from_snapshot_bytes(data: bytes, render_width: int = 256, render_height: int = 256) -> Pinch:
         """An object from ``snapshot_bytes()``; it continues bit-identically. ``ConfigError``
         for bytes of another format version or another kind of object."""
+
+@final
+class Research:
+    """A research env (``tendon_task::research``): joint (q_d, τ_d) or Cartesian (x_d, f_d)
+    targets under any law of its family; the action map and checks, observation and reward in
+    Rust, one call per step.
+
+    Args:
+        kind: ``joint`` or ``cartesian``.
+        controller: a law of that family (``JOINT_LAWS`` / ``CARTESIAN_LAWS``).
+        plant: one of ``PLANTS``.
+        action_scale: ``normalized`` (``[-1, 1]`` affine onto the bounds) or ``si``.
+        tau_range_nm: joint torque bound [N·m] (1e-6…10; joint kind only).
+        sim_params: tendon-sim ``SimParams`` (nested dict).
+        render_width, render_height: the frames of ``render`` [pixels] (1…4096).
+    """
+
+    def __new__(
+        cls,
+        kind: str,
+        controller: str,
+        plant: str,
+        action_scale: str,
+        tau_range_nm: float,
+        sim_params: dict[str, Any] | None = None,
+        render_width: int = 256,
+        render_height: int = 256,
+    ) -> Self: ...
+    @property
+    def sim(self) -> Sim:
+        """The simulation it steps."""
+    def observation_fields(self) -> list[dict[str, Any]]:
+        """The observation fields in order: name, start, stop, low, high, unit, doc."""
+    @property
+    def action_low(self) -> _F64:
+        """Lower bounds of the action space."""
+    @property
+    def action_high(self) -> _F64:
+        """Upper bounds of the action space."""
+    def reset(self) -> tuple[_F32, dict[str, Any]]:
+        """Resets to the nominal scene: (observation, info with q, tip_position, tip_force)."""
+    def step(self, action: Any) -> tuple[_F32, float, dict[str, Any]]:
+        """One policy step: (observation, reward, info with every control tick and the state after).
+
+        Raises:
+            TypeError: a non-real action dtype.
+            ValueError: a wrong shape or NaN/inf entries.
+            SimulationError: the simulation diverged (reset to continue).
+        """
+    def render(self) -> npt.NDArray[np.uint8]:
+        """An RGB frame (height, width, 3) of the rapier scene."""
+    @classmethod
+    def from_sim(cls, sim: Sim, args: tuple[str, str, float, int, int]) -> Self:
+        """A research env stepping ``sim`` (pickle and copy use it)."""
+    def __reduce__(self) -> tuple[Any, ...]: ...
 
 @final
 class PinchVector:

@@ -12,7 +12,6 @@ import argparse
 from pathlib import Path
 
 import gymnasium as gym
-import numpy as np
 from gymnasium.wrappers import RecordVideo
 
 import tendon_env  # noqa: F401  (registers the envs)

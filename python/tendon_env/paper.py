@@ -186,7 +186,7 @@ def _plot(path: Path, spec: dict[str, Any], runs: dict[str, tuple]) -> None:
 
     cols, s = spec["cols"], spec["scale"]
     fig, axes = plt.subplots(len(cols), 1, figsize=(8, 1.9 * len(cols) + 1), sharex=True)
-    for i, (law, (a, t, ticks)) in enumerate(runs.items()):
+    for i, (law, (_, t, ticks)) in enumerate(runs.items()):
         for c, ax in enumerate(axes):
             ax.plot(t, ticks[spec["key"]][:, c] * s, color=f"C{i}", label=law)
     if spec["desired"]:  # the same target for every law (same rest state)

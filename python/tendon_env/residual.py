@@ -1,19 +1,20 @@
 """Residual policies: a learned correction on top of the scripted grasp.
 
 Residual reinforcement learning (Johannink et al., ICRA 2019; Silver et al., 2018) learns an
-additive correction to a hand-designed controller instead of the whole behaviour. Here the base
-is :class:`~tendon_env.scripted.ScriptedPinch`; the agent's action ``r`` in [−1, 1]⁶ changes the
-base's normalised action ``b`` to ``clip(b + scale · r, −1, 1)`` — in every phase, or only while
-the base holds the object (``during="hold"``: the approach and the contact detection stay the
-scripted ones, exploration noise cannot knock the object off its support). ``smoothing`` β
-low-passes the residual, r̄ₜ = β r̄ₜ₋₁ + (1 − β) rₜ (r̄ = 0 at an episode's start): a network
-reading noisy sensors passes their noise on to its output, and the scripted base filters its
-own inputs (measured under sensor noise alone: a residual trained on ``hard`` lost 14 points
-of success to the scripted grasp without the filter, 4 with β = 0.8). ``obs_filter`` α
-low-passes the observation the agent sees instead (its inputs rather than its output; the base
-still reads the raw one). A policy can be deployed behind a heavier output filter than it was
-trained with (a config's ``deploy_smoothing``, :func:`residual_kwargs`). The agent observes the env's (filtered) observation followed by ``b``
-and the base's phase (0 approach, 1 hold; ``EXTRA_FIELDS``), so it knows what it corrects. A zero residual *is* the scripted grasp, bit for bit.
+additive correction to a hand-designed controller instead of the whole behaviour. Here the base is
+:class:`~tendon_env.scripted.ScriptedPinch`; the agent's action ``r`` in [−1, 1]⁶ changes the base's
+normalised action ``b`` to ``clip(b + scale · r, −1, 1)`` — in every phase, or only while the base
+holds the object (``during="hold"``: the approach and the contact detection stay the scripted ones,
+exploration noise cannot knock the object off its support). ``smoothing`` β low-passes the residual,
+r̄ₜ = β r̄ₜ₋₁ + (1 − β) rₜ (r̄ = 0 at an episode's start): a network reading noisy sensors passes
+their noise on to its output, and the scripted base filters its own inputs (measured under sensor
+noise alone: a residual trained on ``hard`` lost 14 points of success to the scripted grasp without
+the filter, 4 with β = 0.8). ``obs_filter`` α low-passes the observation the agent sees instead (its
+inputs rather than its output; the base still reads the raw one). A policy can be deployed behind a
+heavier output filter than it was trained with (a config's ``deploy_smoothing``,
+:func:`residual_kwargs`). The agent observes the env's (filtered) observation followed by ``b`` and
+the base's phase (0 approach, 1 hold; ``EXTRA_FIELDS``), so it knows what it corrects. A zero
+residual *is* the scripted grasp, bit for bit.
 
 :class:`Residual` holds the rule (used by the benchmark on raw observations);
 :class:`ResidualVecEnv` applies it to an SB3 ``VecEnv`` for training.
@@ -28,13 +29,17 @@ from gymnasium import spaces
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
 
+from . import _core
 from .scripted import ScriptedPinch
+
+#: Length of the pinch task's action (its spec's; no world is built).
+ACTION_LEN = _core.PinchSpec().action_len
 
 #: Fields the residual appends to the env's observation, in order: name, size, low, high —
 #: what the base does (its normalised action, and its phase: 0 approach, 1 hold). The base's
 #: filtered grip force, force correction and learnt sensor-noise σ were tried as well: no
 #: better on `hard` (0.46–0.54 evaluation success over 2M steps, against 0.48–0.56 without).
-EXTRA_FIELDS = (("base_action", 6, -1.0, 1.0), ("base_hold", 1, 0.0, 1.0))
+EXTRA_FIELDS = (("base_action", ACTION_LEN, -1.0, 1.0), ("base_hold", 1, 0.0, 1.0))
 
 
 class Residual:
@@ -42,8 +47,8 @@ class Residual:
 
     Args:
         env: the env it acts on (for the action boxes, as :class:`ScriptedPinch`); None: Pinch-v1's.
-        scale: how far the residual may move each of the six normalised action components: a
-            number or six, each in (0, 2] [1].
+        scale: how far the residual may move each normalised action component: a
+            number or one per action component, each in (0, 2] [1].
         during: ``"all"`` (every step) or ``"hold"`` (only once the base holds the object).
         smoothing: β in [0, 1) of the residual's low-pass filter (0: none) [1].
         obs_filter: α in (0, 1], the weight of the newest observation in the low-pass of the
@@ -70,9 +75,10 @@ class Residual:
             s = np.asarray(scale, dtype=np.float64)
         except (TypeError, ValueError):
             s = np.full(1, np.nan)
-        if s.shape not in ((), (6,)) or not np.all(np.isfinite(s)) or np.any(s <= 0) or np.any(s > 2):
-            raise ValueError(f"residual scale must be a number or 6 numbers in (0, 2], got {scale!r}")
-        self.scale = np.broadcast_to(s, (6,)).astype(np.float32)
+        n = ACTION_LEN
+        if s.shape not in ((), (n,)) or not np.all(np.isfinite(s)) or np.any(s <= 0) or np.any(s > 2):
+            raise ValueError(f"residual scale must be a number or {n} numbers in (0, 2], got {scale!r}")
+        self.scale = np.broadcast_to(s, (n,)).astype(np.float32)
         self.base = ScriptedPinch(env)
 
     def observe(

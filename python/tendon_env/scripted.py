@@ -1,8 +1,9 @@
 """A scripted pinch on the agent's own interface (normalised x_d / f_d), using only the
-observation: approach the object from above, close until the fingertip touches it, then switch
-to force control — x_d held at the contact point, f_d along the pad normal at the target grip
-force with an integral correction on the measured grip force — and hold. This is the paper's intended use of endpoint control ("x_d is set
-to x as soon as a stiff contact with friction is realized", Sect. IV).
+observation: approach the object from above, close until the fingertip touches it, then switch to
+force control — x_d held at the contact point, f_d along the pad normal at the target grip force
+with an integral correction on the measured grip force — and hold. This is the paper's intended use
+of endpoint control ("x_d is set to x as soon as a stiff contact with friction is realized", Sect.
+IV).
 
 ``ScriptedPinch(env).predict(obs, state, episode_start)`` follows stable-baselines3's policy API,
 so it runs on single envs, vector envs and SB3 VecEnvs alike. It reads the observation by name
@@ -38,17 +39,17 @@ class ScriptedPinch:
     """The scripted grasp.
 
     Approach: x_d above the object's (filtered) centre, descending fast until the fingertip is
-    ``slow_zone_m`` above where it will touch the object (its top: the object's centre is as
-    high above the thumb pad as the object is thick, whatever its shape), then at
-    ``approach_speed_m_s`` with at most ``lead_m`` ahead of the fingertip, until the fingertip has pressed for ``debounce``
-    steps in the slow zone (a filtered normal force above ``contact_force_n`` and above 3σ of
-    the sensor noise, learnt while the fingertip is far from everything and in the first steps:
-    noise alone does not trip it). Hold: x_d frozen at the contact point, f_d along −z at the target grip force the
-    observation shows now (it follows a force profile) plus an integral correction on the
+    ``slow_zone_m`` above where it will touch the object (its top: the object's centre is as high
+    above the thumb pad as the object is thick, whatever its shape), then at ``approach_speed_m_s``
+    with at most ``lead_m`` ahead of the fingertip, until the fingertip has pressed for ``debounce``
+    steps in the slow zone (a filtered normal force above ``contact_force_n`` and above 3σ of the
+    sensor noise, learnt while the fingertip is far from everything and in the first steps: noise
+    alone does not trip it). Hold: x_d frozen at the contact point, f_d along −z at the target grip
+    force the observation shows now (it follows a force profile) plus an integral correction on the
     measured grip force (``force_gain``: the plant's tendons and routing may differ from the
-    controller's model, so the commanded force is not the exerted one), limited to ±``max_correction``
-    of the target; while the object moves faster than ``slip_speed_m_s`` the grip presses
-    ``slip_boost`` harder (within the task's ±20 % band).
+    controller's model, so the commanded force is not the exerted one), limited to
+    ±``max_correction`` of the target; while the object moves faster than ``slip_speed_m_s`` the
+    grip presses ``slip_boost`` harder (within the task's ±20 % band).
 
     Args:
         env: the env it acts on (single, vector or SB3 VecEnv), for its configuration (action

@@ -10,7 +10,7 @@ threads: the worlds share nothing.
 Autoreset: ``autoreset_mode="next_step"`` (Gymnasium's default: the step after an episode ends
 resets that env, ignoring its action, and returns reward 0) or ``"same_step"`` (reset at once;
 ``infos["final_obs"]`` / ``infos["final_info"]`` hold the last observation and info). The
-TimeLimit (``max_episode_steps``, default 250) is applied inside.
+TimeLimit (``max_episode_steps``, default: the task's) is applied inside.
 
 Per-env reset options: ``reset(options=...)`` takes one mapping for every env, a list of N
 (mappings or None), or a mapping whose numpy-array values are per env (a leading axis of N: env
@@ -41,7 +41,12 @@ from .errors import ConfigError
 ENV_ID = "tendon_env/Pinch-v1"
 _DTYPES = {"float": np.float64, "bool": np.bool_, "int": np.int64}
 _PY = {"float": float, "bool": bool, "int": int}
-_MODES = {AutoresetMode.NEXT_STEP: "next_step", AutoresetMode.SAME_STEP: "same_step", "NextStep": "next_step", "SameStep": "same_step"}
+_MODES = {
+    AutoresetMode.NEXT_STEP: "next_step",
+    AutoresetMode.SAME_STEP: "same_step",
+    "NextStep": "next_step",
+    "SameStep": "same_step",
+}
 
 
 def per_env_options(options: Any, n: int) -> Any:
@@ -54,7 +59,9 @@ def per_env_options(options: Any, n: int) -> Any:
     for k, v in options.items():
         if isinstance(v, np.ndarray):
             if v.ndim == 0 or len(v) != n:
-                raise ValueError(f"options[{k!r}] is per env: its leading axis must have length num_envs={n}, got shape {v.shape}")
+                raise ValueError(
+                    f"options[{k!r}] is per env: its leading axis must have length num_envs={n}, got shape {v.shape}"
+                )
             for i in range(n):
                 rows[i][k] = v[i]
         else:
@@ -97,7 +104,14 @@ class PinchVectorEnv(VectorEnv):
         if render_mode is not None:
             check_choice("render_mode", render_mode, ("rgb_array",))
         self._venv = _core.PinchVector(
-            num_envs, num_threads, mode, max_episode_steps, plain(task_kwargs), plain(sim_params), render_width, render_height
+            num_envs,
+            num_threads,
+            mode,
+            max_episode_steps,
+            plain(task_kwargs),
+            plain(sim_params),
+            render_width,
+            render_height,
         )
         n = self._venv.num_envs
         if not 1 <= render_num_envs <= n:

@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
 import tendon_env
 
 from .policies import Policy
-from .runner import DT_S, HOLD_FROM_S, Results
+from .runner import Results
 from .stats import success_curve
 
 #: The panels of success_vs_conditions.png: (tier, condition key, label).
@@ -79,11 +81,11 @@ def _traces(results: Results, out: Path) -> None:
     first = next(iter(results[tier].values()))[0]
     for name, eps in results[tier].items():
         e = eps[0]
-        t = np.arange(1, len(e.force) + 1) * DT_S
+        t = np.arange(1, len(e.force) + 1) * e.dt_s
         ax[0].plot(t, e.force, label=name)
         ax[1].plot(t, np.array(e.tip_z) * 1e3, label=name)
-    ax[0].plot(np.arange(1, len(first.target) + 1) * DT_S, first.target, color="k", ls="--", lw=1, label="target")
-    ax[0].axvline(HOLD_FROM_S, color="grey", ls=":", lw=1)
+    ax[0].plot(np.arange(1, len(first.target) + 1) * first.dt_s, first.target, color="k", ls="--", lw=1, label="target")
+    ax[0].axvline(first.dt_s - first.since_withdraw_s[0], color="grey", ls=":", lw=1)  # the withdrawal
     ax[0].set(ylabel="grip force [N]", title=f"{tier}, episode seed {first.seed}")
     ax[1].set(xlabel="t [s]", ylabel="fingertip z [mm]")
     ax[0].legend(fontsize=8)
@@ -100,8 +102,8 @@ def animation(policies: list[Policy], tier: str, seed: int, out: Path, size: int
     for pol in policies:
         env = tendon_env.make_vec(num_envs=1, render_mode="rgb_array", render_width=size, render_height=size, tier=tier)
         obs, _ = env.reset(seed=seed)
-        state, starts, seq = None, np.ones(1, bool), []
-        for t in range(250):
+        state, starts, seq, dt_s = None, np.ones(1, bool), [], env.task_spec.dt_s
+        for t in itertools.count():  # until the task ends the episode or its time limit does
             action, state = pol.act(obs, state, starts, np.array([seed]))
             starts = np.zeros(1, bool)
             obs, _, term, trunc, _ = env.step(action.astype(np.float32))
@@ -116,5 +118,5 @@ def animation(policies: list[Policy], tier: str, seed: int, out: Path, size: int
         draw = ImageDraw.Draw(img)
         for j, pol in enumerate(policies):
             draw.text((4 + j * size, 3), pol.name, fill=(20, 20, 20))
-        draw.text((4, size - 13), f"{tier}  t = {3 * k * DT_S:.2f} s", fill=(20, 20, 20))
+        draw.text((4, size - 13), f"{tier}  t = {3 * k * dt_s:.2f} s", fill=(20, 20, 20))
     joined[0].save(out / f"pinch_{tier}.gif", save_all=True, append_images=joined[1:], duration=60, loop=0)

@@ -6,6 +6,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+import tendon_env
 from tendon_env.scripted import ScriptedPinch
 
 
@@ -26,6 +28,7 @@ class Policy:
             return
         if spec == "random":
             self.name, self._random = "random", True
+            self._action_len = int(tendon_env.PinchSpec().action_len)  # the task's, no world built
             return
         run = Path(spec)
         root = run if root is None else root
@@ -73,7 +76,8 @@ class Policy:
             rngs = state if state is not None else [np.random.default_rng(0) for _ in range(len(obs))]
             for i in np.flatnonzero(starts):
                 rngs[i] = np.random.default_rng(int(seeds[i]))
-            return np.stack([r.uniform(-1.0, 1.0, 6) for r in rngs]).astype(np.float32), rngs
+            n = self._action_len
+            return np.stack([r.uniform(-1.0, 1.0, n) for r in rngs]).astype(np.float32), rngs
         if self._residual is not None:
             aug, state = self._residual.observe(obs, state, starts)
             residual, _ = self._model.predict(self._norm.normalize_obs(aug), deterministic=True)

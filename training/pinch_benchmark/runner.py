@@ -6,19 +6,17 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
 import tendon_env
-from tendon_env.envs.pinch import default_config
 
 if TYPE_CHECKING:
     from .policies import Policy
 
-DT_S = 0.02  # one policy step [s]
-HOLD_FROM_S = float(default_config()["support_withdraw_time_s"])
-
 
 @dataclass
 class Episode:
-    """One episode: where it ran, what it drew, how it went (traces per policy step)."""
+    """One episode: where it ran, what it drew, how it went (traces per policy step, each read
+    from the task's step info: nothing here re-derives a rule of the task)."""
 
     tier: str
     seed: int
@@ -28,7 +26,9 @@ class Episode:
     force: list[float] = field(default_factory=list)
     target: list[float] = field(default_factory=list)
     tip_z: list[float] = field(default_factory=list)
-    ok: list[bool] = field(default_factory=list)
+    ok: list[bool] = field(default_factory=list)  # the task's `in_band`
+    since_withdraw_s: list[float] = field(default_factory=list)  # the task's `time_since_withdraw_s`
+    dt_s: float = 0.0  # the task's policy step [s]
     peak_tendon_force_n: float = 0.0
     range_ticks: int = 0
     scaled_ticks: int = 0
@@ -81,7 +81,7 @@ def run_policy(
     batch = n_envs
     n_envs = max(1, min(n_envs, len(seeds)))  # every env slot runs an episode
     env = tendon_env.make_vec(num_envs=n_envs, autoreset_mode="same_step", num_threads=num_threads, tier=tier)
-    tol = float(env.config["force_tolerance"])
+    dt_s = float(env.task_spec.dt_s)
     todo = list(seeds)
     episodes: list[Episode] = []
     current: list[Episode | None] = [None] * n_envs
@@ -92,7 +92,7 @@ def run_policy(
     def start(i: int) -> None:
         seed = todo.pop(0)
         obs[i], info = env.reset_env(i, seed)  # the episode of `seed`
-        current[i] = Episode(tier, seed, drawn_conditions(info))
+        current[i] = Episode(tier, seed, drawn_conditions(info), dt_s=dt_s)
         running[i] = seed
 
     active = np.zeros(batch, bool)
@@ -110,15 +110,15 @@ def run_policy(
         for i in np.flatnonzero(active):
             ep = current[i]
             src = info["final_info"] if done[i] else info
-            f, target = float(src["grip_force_n"][i]), float(src["target_force_n"][i])
-            ep.force.append(f)
-            ep.target.append(target)
+            ep.force.append(float(src["grip_force_n"][i]))
+            ep.target.append(float(src["target_force_n"][i]))
             ep.tip_z.append(float((info["final_obs"][i] if done[i] else obs[i])[tip_z]))
-            ep.ok.append(bool(src["in_contact"][i]) and abs(f - target) <= tol * target)
+            ep.ok.append(bool(src["in_band"][i]))
+            ep.since_withdraw_s.append(float(src["time_since_withdraw_s"][i]))
             ep.peak_tendon_force_n = max(ep.peak_tendon_force_n, float(src["peak_tendon_force_n"][i]))
             ep.range_ticks += int(src["tendon_range_ticks"][i])
             ep.scaled_ticks += int(src["torque_scaled_ticks"][i])
-            ep.ticks += 20
+            ep.ticks += int(src["ticks"][i])
             if done[i]:
                 ep.success, ep.fell, ep.slip_m = (
                     bool(src["is_success"][i]),

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from .runner import DT_S, HOLD_FROM_S, Episode
+from .runner import Episode
 
 #: tier → policy name → its metrics (``metrics``).
 Rows = dict[str, dict[str, dict[str, float]]]
@@ -47,17 +47,18 @@ def separating_pairs(rows: Rows) -> dict[str, list[tuple[str, str]]]:
 
 
 def time_to_stable(e: Episode) -> float:
-    """Time from which the grip stays within the force band until the end [s] (nan: never)."""
+    """Time from which the task's ``in_band`` holds until the end [s] (nan: never)."""
     idx = next((t for t in range(len(e.ok)) if all(e.ok[t:])), None)
-    return idx * DT_S if idx is not None and idx < len(e.ok) else math.nan
+    return idx * e.dt_s if idx is not None and idx < len(e.ok) else math.nan
 
 
 def force_rms(e: Episode) -> float:
-    """RMS error of the grip force against the target shown at each step, over the hold [N]."""
-    h0 = int(HOLD_FROM_S / DT_S)
-    if len(e.force) <= h0:
+    """RMS error of the grip force against the target shown at each step, over the steps after
+    the support withdrew (the task's ``time_since_withdraw_s`` > 0) [N]."""
+    hold = np.array(e.since_withdraw_s) > 0.0
+    if not hold.any():
         return math.nan
-    return math.sqrt(float(np.mean((np.array(e.force[h0:]) - np.array(e.target[h0:])) ** 2)))
+    return math.sqrt(float(np.mean((np.array(e.force)[hold] - np.array(e.target)[hold]) ** 2)))
 
 
 def metrics(eps: list[Episode]) -> dict[str, float]:

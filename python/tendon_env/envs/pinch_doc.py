@@ -89,7 +89,7 @@ def _spaces(spec: Any) -> str:
     | index | meaning | mapping (palm frame) | unit |
     |---|---|---|---|
     | 0–2 | endpoint target x_d | ``workspace_center_m + a·workspace_half_m`` = {x_box} | m |
-    | 3–5 | endpoint force f_d (exerted by the fingertip) | affine from [-1, 1] to [``force_low_n``, ``force_high_n``] = {f_box} | N |
+    | 3–5 | endpoint force f_d (on the object) | [-1, 1] affine onto [``force_low_n``, ``force_high_n``] = {f_box} | N |
 
     ## Observation space — ``Box(low, high, ({fields[-1]["stop"]},), float32)``, SI units
 

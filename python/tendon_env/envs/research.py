@@ -4,25 +4,26 @@ paper's own plants, with every control tick of a step in ``info``."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import copy
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
 from .. import _core
-from .._validation import as_action, check_choice, check_number, reject_unknown
-from .base import FingerBaseEnv
-from .pinch import default_config
-
-_TICK_KEYS = ("tick_q", "tick_tau", "tick_tendon_forces", "tick_tip_position", "tick_tip_force")
+from .._validation import reject_unknown
+from ..errors import ConfigError
+from .pinch import spaces_of
 
 
-class _ResearchEnv(FingerBaseEnv):
-    """Shared: observation, tick info, episode handling. Subclasses define the action."""
+class _ResearchEnv(gym.Env):
+    """Shared by the research envs: the Rust task (``_core.Research``: spec, action map and
+    checks, observation, reward and tick info) adapted to Gymnasium. Subclasses name the law
+    family."""
 
-    _law_kind = ""
-    _act_dim = 0
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+    _kind = ""
 
     def __init__(
         self,
@@ -30,86 +31,66 @@ class _ResearchEnv(FingerBaseEnv):
         controller: str,
         plant: str,
         action_scale: str,
-        si_bounds: Callable[[dict[str, Any]], tuple[np.ndarray, np.ndarray]],
+        tau_range_nm: float,
         sim_params: dict[str, Any] | None,
         render_mode: str | None,
         render_width: int,
         render_height: int,
     ) -> None:
-        laws = _core.JOINT_LAWS if self._law_kind == "joint" else _core.CARTESIAN_LAWS
-        check_choice("controller", controller, laws)
-        self.action_scale = check_choice("action_scale", action_scale, ("normalized", "si"))
-        self.controller = controller
-        super().__init__(
-            law_kind=self._law_kind,
-            law=controller,
-            plant=plant,
-            sim_params=sim_params,
-            render_mode=render_mode,
-            render_width=render_width,
-            render_height=render_height,
+        super().__init__()
+        self._task = _core.Research(
+            self._kind, controller, plant, action_scale, tau_range_nm, sim_params, render_width, render_height
         )
-        self._bounds = si_bounds(self._nominal)
-        if action_scale == "normalized":
-            self.action_space = spaces.Box(-1.0, 1.0, (self._act_dim,), np.float32)
-        else:
-            lo, hi = self._si_bounds()
-            self.action_space = spaces.Box(lo.astype(np.float32), hi.astype(np.float32), dtype=np.float32)
-        self.observation_space = self._obs_box(
-            [
-                ("q", 4, -np.pi, np.pi),
-                ("qdot", 4, -100.0, 100.0),
-                ("tendon_forces", self._tendons, 0.0, 1000.0),
-                ("joint_torques", 4, -50.0, 50.0),
-                ("tip_position", 3, -0.25, 0.25),
-                ("tip_velocity", 3, -10.0, 10.0),
-                ("tip_force", 3, -200.0, 200.0),
-            ]
-        )
-
-    def _si_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """(low, high) of the SI targets (from the subclass's ``si_bounds``)."""
-        return self._bounds
-
-    def _si(self, a: np.ndarray) -> np.ndarray:
-        """Action → SI targets (x_d/f_d or q_d/τ_d)."""
-        if self.action_scale == "si":
-            return a
-        lo, hi = self._si_bounds()
-        return lo + (np.clip(a, -1.0, 1.0) + 1.0) * 0.5 * (hi - lo)
-
-    def _obs(self) -> np.ndarray:
-        r = self._r
-        return self._clip_obs(
-            np.concatenate(
-                [
-                    r("q"),
-                    r("qdot"),
-                    r("tendon_forces"),
-                    r("joint_torques"),
-                    r("tip_position"),
-                    r("tip_velocity"),
-                    r("tip_force"),
-                ]
+        if plant != "rapier":
+            # The paper plants have no scene to draw.
+            self.metadata = {**type(self).metadata, "render_modes": []}
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ConfigError(
+                f"render_mode={render_mode!r} is not one of {self.metadata['render_modes']}"
+                + (" (the paper plants have no scene; use plant='rapier')" if plant != "rapier" else ""),
+                field="render_mode",
+                value=repr(render_mode),
             )
+        self.render_mode = render_mode
+        self.controller, self.action_scale = controller, action_scale
+        self.render_width, self.render_height = int(render_width), int(render_height)
+        self.action_space = spaces.Box(
+            self._task.action_low.astype(np.float32), self._task.action_high.astype(np.float32), dtype=np.float32
         )
+        self.observation_layout: dict[str, slice]
+        self.observation_layout, self.observation_space = spaces_of(self._task.observation_fields())
+
+    def __copy__(self) -> _ResearchEnv:
+        # A shallow copy would share the Rust simulation: copies are always independent.
+        return copy.deepcopy(self)
+
+    @property
+    def dt(self) -> float:
+        """Policy period [s] (ticks per step × control tick)."""
+        return self.sim.ticks_per_step * self.sim.control_dt_s
+
+    @property
+    def sim(self) -> Any:
+        """The underlying ``tendon_env._core.Sim`` (for inspection)."""
+        return self._task.sim
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         reject_unknown("reset option", dict(options or {}))
-        self._sim.reset()
-        self._ro = self._sim.readouts()
-        return self._obs(), self._state_info()
+        return self._task.reset()
 
-    def _finish(self, targets: np.ndarray, error: float) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        summary, trace = self._step_sim(targets, record=True)
-        info: dict[str, Any] = {k: trace[k] for k in _TICK_KEYS}
-        info.update(self._state_info())
-        info["tension_saturated_ticks"] = int(summary[self._step_fields["tension_saturated_ticks"]])
-        info["torque_scaled_ticks"] = int(summary[self._step_fields["torque_scaled_ticks"]])
-        return self._obs(), -float(error), False, False, info
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        obs, reward, info = self._task.step(action)
+        return obs, reward, False, False, info
+
+    def render(self) -> np.ndarray | None:  # type: ignore[override]
+        """The Rust-rendered RGB frame (height, width, 3) uint8 when ``render_mode="rgb_array"``."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array'")
+            return None
+        return self._task.render()
 
 
 class FingerJointEnv(_ResearchEnv):
@@ -137,11 +118,12 @@ class FingerJointEnv(_ResearchEnv):
     ``sim_params``; ``render_mode`` (rapier only), ``render_width``, ``render_height``.
 
     ## Version history
-    - v0: initial release.
+    - v0: initial release. Later, without an id change (trajectories bit-identical): the action map
+      and checks, observation and reward moved into Rust (`tendon_task::research`), and
+      `observation_layout` names the observation fields as on Pinch-v1.
     """
 
-    _law_kind = "joint"
-    _act_dim = 8
+    _kind = "joint"
 
     def __init__(
         self,
@@ -157,36 +139,23 @@ class FingerJointEnv(_ResearchEnv):
         **unknown: Any,
     ) -> None:
         reject_unknown("keyword argument", unknown)
-        self.tau_range_nm = float(check_number("tau_range_nm", tau_range_nm, lo=1e-6, hi=10.0))
-
-        def bounds(nominal: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
-            limits = np.array(nominal["core"]["geometry"]["joint_limits_rad"], dtype=np.float64)
-            t = np.full(4, self.tau_range_nm)
-            return np.concatenate([limits[:, 0], -t]), np.concatenate([limits[:, 1], t])
-
         super().__init__(
             controller=controller,
             plant=plant,
             action_scale=action_scale,
-            si_bounds=bounds,
+            tau_range_nm=tau_range_nm,
             sim_params=sim_params,
             render_mode=render_mode,
             render_width=render_width,
             render_height=render_height,
         )
 
-    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        s = self._si(as_action(action, (8,)))
-        targets = np.concatenate([s[:4], np.zeros(4), s[4:]])
-        obs, _, term, trunc, info = self._finish(targets, 0.0)
-        return obs, -float(np.linalg.norm(self._r("q") - s[:4])), term, trunc, info
-
 
 class FingerCartesianEnv(_ResearchEnv):
     """Endpoint (Cartesian) control of the finger (Sect. IV of the paper).
 
-    ## Action — 6 values: x_d (3, m) then f_d (3, N), palm frame
-    ``action_scale="normalized"``: ``Box(-1, 1, (6,))`` mapped affinely onto the same workspace
+    ## Action — x_d (3, m) then f_d (3, N), palm frame
+    ``action_scale="normalized"``: ``Box(-1, 1)`` mapped affinely onto the same workspace
     and force boxes as ``Pinch-v1``; ``"si"``: the raw SI targets (same bounds).
 
     ## Observation, reward, episode, info
@@ -198,11 +167,12 @@ class FingerCartesianEnv(_ResearchEnv):
     ``render_mode`` (rapier only), ``render_width``, ``render_height``.
 
     ## Version history
-    - v0: initial release.
+    - v0: initial release. Later, without an id change (trajectories bit-identical): the action map
+      and checks, observation and reward moved into Rust (`tendon_task::research`), and
+      `observation_layout` names the observation fields as on Pinch-v1.
     """
 
-    _law_kind = "cartesian"
-    _act_dim = 6
+    _kind = "cartesian"
 
     def __init__(
         self,
@@ -217,25 +187,13 @@ class FingerCartesianEnv(_ResearchEnv):
         **unknown: Any,
     ) -> None:
         reject_unknown("keyword argument", unknown)
-
-        def bounds(_nominal: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
-            cfg = default_config()  # the action boxes of Pinch (tendon_task::PinchConfig)
-            c, h = np.array(cfg["workspace_center_m"]), np.array(cfg["workspace_half_m"])
-            return np.concatenate([c - h, cfg["force_low_n"]]), np.concatenate([c + h, cfg["force_high_n"]])
-
         super().__init__(
             controller=controller,
             plant=plant,
             action_scale=action_scale,
-            si_bounds=bounds,
+            tau_range_nm=0.2,  # unused: a Cartesian action has no joint torques
             sim_params=sim_params,
             render_mode=render_mode,
             render_width=render_width,
             render_height=render_height,
         )
-
-    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        s = self._si(as_action(action, (6,)))
-        targets = np.concatenate([s[:3], np.zeros(3), s[3:]])
-        obs, _, term, trunc, info = self._finish(targets, 0.0)
-        return obs, -float(np.linalg.norm(self._r("tip_position") - s[:3])), term, trunc, info

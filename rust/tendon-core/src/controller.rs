@@ -63,6 +63,32 @@ pub enum Targets {
     Cartesian(CartesianTargets),
 }
 
+impl Targets {
+    /// Targets of `law`'s family from flat SI values: Cartesian x_d, ẋ_d, f_d (9); joint q_d,
+    /// q̇_d, τ_d (12, n = 4).
+    pub fn from_flat(law: Law, v: &[f64]) -> Result<Self> {
+        match law {
+            Law::Cartesian(_) => {
+                crate::error::check_len("targets", 9, v.len())?;
+                Ok(Self::Cartesian(CartesianTargets {
+                    x_d: Vector3::new(v[0], v[1], v[2]),
+                    xdot_d: Vector3::new(v[3], v[4], v[5]),
+                    f_d: Vector3::new(v[6], v[7], v[8]),
+                }))
+            }
+            Law::Joint(_) => {
+                let n = JOINTS;
+                crate::error::check_len("targets", 3 * n, v.len())?;
+                Ok(Self::Joint(JointTargets {
+                    q_d: DVector::from_column_slice(&v[..n]),
+                    qdot_d: DVector::from_column_slice(&v[n..2 * n]),
+                    tau_d: DVector::from_column_slice(&v[2 * n..]),
+                }))
+            }
+        }
+    }
+}
+
 /// What the controller reads each tick.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Measurement {

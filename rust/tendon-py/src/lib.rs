@@ -6,6 +6,7 @@ mod control;
 mod convert;
 mod errors;
 mod pinch;
+mod research;
 mod sim;
 mod spec;
 mod vector;
@@ -32,6 +33,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::PySnapshot>()?;
     m.add_class::<spec::PyPinchSpec>()?;
     m.add_class::<pinch::PyPinch>()?;
+    m.add_class::<research::PyResearch>()?;
     m.add_class::<vector::PyPinchVector>()?;
     m.add_function(wrap_pyfunction!(sim::readout_layout, m)?)?;
     m.add_function(wrap_pyfunction!(sim::step_fields, m)?)?;

@@ -3,9 +3,10 @@
 use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
-use tendon_core::{CartesianLaw, CartesianTargets, CoreError, JointLaw, JointTargets, Law, Targets};
+use tendon_core::{CartesianLaw, CoreError, JointLaw, Law, Targets};
 use tendon_sim::flat::{readout_fields, step_summary, write_readouts, STEP_FIELDS};
 use tendon_sim::{EpisodeScene, PlantKind, Sim, SimParams, Snapshot, StepOutput};
+use tendon_task::ResearchKind;
 
 use crate::errors::{guard, IntoPy};
 
@@ -15,49 +16,33 @@ fn json_err(what: &str, e: serde_json::Error) -> CoreError {
 
 /// Parses a law name of either family: joint laws for `kind = "joint"`, Cartesian otherwise.
 pub fn parse_law(kind: &str, name: &str) -> Result<Law, CoreError> {
-    match kind {
-        "joint" => name.parse::<JointLaw>().map(Law::Joint),
-        "cartesian" => name.parse::<CartesianLaw>().map(Law::Cartesian),
-        _ => Err(CoreError::UnknownName { kind: "law family", name: kind.into(), expected: &["joint", "cartesian"] }),
+    match kind.parse::<ResearchKind>()? {
+        ResearchKind::Joint => name.parse::<JointLaw>().map(Law::Joint),
+        ResearchKind::Cartesian => name.parse::<CartesianLaw>().map(Law::Cartesian),
     }
 }
 
 /// A simulated finger with its controller (see `tendon_env/_core.pyi`).
 #[pyclass(name = "Sim", module = "tendon_env._core")]
 pub struct PySim {
-    sim: Sim,
+    pub(crate) sim: Sim,
 }
 
 #[pyclass(name = "Snapshot", module = "tendon_env._core")]
 /// A saved simulation state.
 pub struct PySnapshot(Snapshot);
 
-/// Flat SI targets (Cartesian 9, joint 12) of a law.
-pub fn targets_of(law: Law, v: &[f64]) -> Result<Targets, CoreError> {
-    match law {
-        Law::Cartesian(_) => {
-            tendon_core::error::check_len("targets", 9, v.len())?;
-            Ok(Targets::Cartesian(CartesianTargets {
-                x_d: [v[0], v[1], v[2]].into(),
-                xdot_d: [v[3], v[4], v[5]].into(),
-                f_d: [v[6], v[7], v[8]].into(),
-            }))
-        }
-        Law::Joint(_) => {
-            tendon_core::error::check_len("targets", 12, v.len())?;
-            Ok(Targets::Joint(JointTargets {
-                q_d: v[0..4].to_vec().into(),
-                qdot_d: v[4..8].to_vec().into(),
-                tau_d: v[8..12].to_vec().into(),
-            }))
-        }
-    }
-}
-
 /// (readouts, summary, trace) of one step.
 type StepResult<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Option<Bound<'py, PyDict>>);
 
-fn trace_dict<'py>(py: Python<'py>, out: &StepOutput, m: usize) -> PyResult<Option<Bound<'py, PyDict>>> {
+/// The tick trace of a step as arrays (None when not recording); `full = false` keeps the five
+/// documented in the research envs' info (q, τ, tendon forces, tip position and force).
+pub fn trace_dict<'py>(
+    py: Python<'py>,
+    out: &StepOutput,
+    m: usize,
+    full: bool,
+) -> PyResult<Option<Bound<'py, PyDict>>> {
     let Some(t) = &out.trace else { return Ok(None) };
     let d = PyDict::new(py);
     let n = out.ticks;
@@ -69,6 +54,9 @@ fn trace_dict<'py>(py: Python<'py>, out: &StepOutput, m: usize) -> PyResult<Opti
     put("tick_tendon_forces", &t.tendon_forces, m)?;
     put("tick_tip_position", &t.tip_position, 3)?;
     put("tick_tip_force", &t.tip_force, 3)?;
+    if !full {
+        return Ok(Some(d));
+    }
     put("tick_motor_torques", &t.motor_torques, m)?;
     d.set_item("tick_tendon_range", PyArray1::from_slice(py, &t.tendon_range))?;
     d.set_item("tick_torque_scaled", PyArray1::from_slice(py, &t.torque_scaled))?;
@@ -145,7 +133,7 @@ impl PySim {
         record: bool,
     ) -> PyResult<StepResult<'py>> {
         guard(|| {
-            let t = targets_of(self.sim.law(), targets.as_slice()?).py()?;
+            let t = Targets::from_flat(self.sim.law(), targets.as_slice()?).py()?;
             self.sim.set_recording(record);
             let sim = &mut self.sim;
             let (out, flat) = py.detach(|| {
@@ -156,7 +144,11 @@ impl PySim {
             });
             let out = out.py()?;
             let m = self.sim.controller().routing().tendons();
-            Ok((PyArray1::from_vec(py, flat), PyArray1::from_slice(py, &step_summary(&out)), trace_dict(py, &out, m)?))
+            Ok((
+                PyArray1::from_vec(py, flat),
+                PyArray1::from_slice(py, &step_summary(&out)),
+                trace_dict(py, &out, m, true)?,
+            ))
         })
     }
 

@@ -7,7 +7,7 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use tendon_core::{CartesianLaw, Law, Plant};
-use tendon_sim::pinch::{PinchPhase, ScriptedPinch};
+use tendon_fixtures::{PinchPhase, ScriptedPinch};
 use tendon_sim::{PlantKind, Sim, SimParams};
 
 fn held_pinch() -> (Sim, ScriptedPinch) {

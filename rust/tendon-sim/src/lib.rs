@@ -10,7 +10,6 @@ pub mod convert;
 pub mod episode_scene;
 pub mod flat;
 pub mod params;
-pub mod pinch;
 pub mod rapier_plant;
 pub mod render;
 pub mod scene;

@@ -160,13 +160,43 @@ pub fn builds() -> u64 {
     BUILDS.load(std::sync::atomic::Ordering::Relaxed)
 }
 
-/// Builds the world at the start posture.
+/// Builds the world at the start posture. Bodies, colliders and joints are inserted in one fixed
+/// order (palm, links, joints, thumb pad, object, support): rapier's handles and its solver order
+/// follow it, and so do trajectories.
 pub fn build(
     scene: &SceneParams,
     geometry: &FingerGeometry,
     timing: &TimingParams,
 ) -> Result<(World, Handles), CoreError> {
     BUILDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let mut w = empty_world(scene, timing);
+    let mut parts = Vec::new();
+    let palm = insert_palm(&mut w, &mut parts);
+    let (links, tip_collider) = insert_links(&mut w, scene, geometry, &mut parts);
+    let (joints, axes_local) = insert_joints(&mut w, scene, geometry, palm, links)?;
+    let top = arr(scene.thumb_pad_top_m);
+    let pad_rot = thumb_pad_rotation(scene.thumb_pad_tilt_rad);
+    let thumb_pad_collider = insert_thumb_pad(&mut w, scene, top, pad_rot, &mut parts);
+    let (object, object_collider, object_start) = insert_object(&mut w, scene, top, pad_rot, &mut parts)?;
+    let support_collider = insert_support(&mut w, scene, object_start, &mut parts)?;
+    let handles = Handles {
+        palm,
+        links,
+        joints,
+        axes_local,
+        tip_collider,
+        thumb_pad_collider,
+        object,
+        object_collider,
+        support_collider,
+        parts,
+        object_start,
+    };
+    Ok((w, handles))
+}
+
+/// A world without bodies, with the integration parameters of `timing`.
+fn empty_world(scene: &SceneParams, timing: &TimingParams) -> World {
     let mut params = IntegrationParameters {
         dt: timing.control_dt_s / timing.physics_substeps as f64,
         num_solver_iterations: timing.solver_iterations,
@@ -187,7 +217,7 @@ pub fn build(
         SpringCoefficients { natural_frequency: timing.static_contact_hz, damping_ratio: timing.contact_damping_ratio };
     params.contact_softness =
         SpringCoefficients { natural_frequency: timing.contact_hz, damping_ratio: timing.contact_damping_ratio };
-    let mut w = World {
+    World {
         gravity: arr(scene.gravity_m_per_s2),
         params,
         islands: IslandManager::new(),
@@ -199,11 +229,19 @@ pub fn build(
         multibody_joints: MultibodyJointSet::new(),
         soft_bodies: SoftBodySet::new(),
         ccd_solver: CCDSolver::new(),
-    };
-    let mut parts = Vec::new();
-    let finger_groups = InteractionGroups::new(FINGER, WORLD, InteractionTestMode::And);
-    let world_groups = InteractionGroups::new(WORLD, FINGER | WORLD, InteractionTestMode::And);
+    }
+}
 
+/// The finger's collision groups: finger against world, world against finger and world.
+fn groups() -> (InteractionGroups, InteractionGroups) {
+    (
+        InteractionGroups::new(FINGER, WORLD, InteractionTestMode::And),
+        InteractionGroups::new(WORLD, FINGER | WORLD, InteractionTestMode::And),
+    )
+}
+
+/// The fixed palm (it collides with nothing).
+fn insert_palm(w: &mut World, parts: &mut Vec<(ColliderHandle, Part)>) -> RigidBodyHandle {
     let palm = w.bodies.insert(RigidBodyBuilder::fixed());
     let c = w.colliders.insert_with_parent(
         ColliderBuilder::cuboid(0.025, 0.03, 0.012)
@@ -213,9 +251,18 @@ pub fn build(
         &mut w.bodies,
     );
     parts.push((c, Part::Palm));
+    palm
+}
 
-    // Links. Their initial poses are irrelevant: multibody forward kinematics sets them.
-    let [l1, l2, l3] = geometry.link_lengths_m;
+/// The four link bodies (ab/adduction, proximal, middle, distal with the fingertip pad).
+/// Their initial poses are irrelevant: multibody forward kinematics sets them.
+fn insert_links(
+    w: &mut World,
+    scene: &SceneParams,
+    geometry: &FingerGeometry,
+    parts: &mut Vec<(ColliderHandle, Part)>,
+) -> ([RigidBodyHandle; 4], ColliderHandle) {
+    let (finger_groups, _) = groups();
     let r = scene.link_radius_m;
     let ab =
         w.bodies.insert(RigidBodyBuilder::dynamic().can_sleep(false).additional_mass_properties(MassProperties::new(
@@ -225,7 +272,7 @@ pub fn build(
         )));
     let mut links = vec![ab];
     let mut tip_collider = ColliderHandle::invalid();
-    for (k, len) in [l1, l2, l3].into_iter().enumerate() {
+    for (k, len) in geometry.link_lengths_m.into_iter().enumerate() {
         let b = w.bodies.insert(RigidBodyBuilder::dynamic().can_sleep(false));
         let is_distal = k == 2;
         // The distal capsule stops short so that the fingertip pad is the tip.
@@ -255,10 +302,20 @@ pub fn build(
         }
         links.push(b);
     }
-    let links: [RigidBodyHandle; 4] = [links[0], links[1], links[2], links[3]];
+    ([links[0], links[1], links[2], links[3]], tip_collider)
+}
 
-    // Joint 1 about z (ab/adduction), joints 2–4 about y (flexion), as in tendon-core's
-    // kinematics; joints 1 and 2 co-located at the MCP.
+/// The four revolute joints, with limits and damping, at the start posture. Joint 1 about z
+/// (ab/adduction), joints 2–4 about y (flexion), as in tendon-core's kinematics; joints 1 and 2
+/// co-located at the MCP.
+fn insert_joints(
+    w: &mut World,
+    scene: &SceneParams,
+    geometry: &FingerGeometry,
+    palm: RigidBodyHandle,
+    links: [RigidBodyHandle; 4],
+) -> Result<([MultibodyJointHandle; 4], [Vector; 4]), CoreError> {
+    let [l1, l2, _] = geometry.link_lengths_m;
     let axes_local = [Vector::Z, Vector::Y, Vector::Y, Vector::Y];
     let anchors = [Vector::ZERO, Vector::ZERO, Vector::new(l1, 0.0, 0.0), Vector::new(l2, 0.0, 0.0)];
     let parents = [palm, links[0], links[1], links[2]];
@@ -280,25 +337,41 @@ pub fn build(
         mb.forward_kinematics(&w.bodies, false);
         mb.update_rigid_bodies(&mut w.bodies, true);
     }
+    Ok((joints, axes_local))
+}
 
-    // Thumb pad: fixed box whose top face is centred at `thumb_pad_top_m`, tilted about that
-    // centre.
+/// The thumb pad: a fixed box whose top face is centred at `top`, tilted by `pad_rot` about it.
+fn insert_thumb_pad(
+    w: &mut World,
+    scene: &SceneParams,
+    top: Vector,
+    pad_rot: Rotation,
+    parts: &mut Vec<(ColliderHandle, Part)>,
+) -> ColliderHandle {
     let he = scene.thumb_pad_half_extents_m;
-    let top = arr(scene.thumb_pad_top_m);
-    let pad_rot = thumb_pad_rotation(scene.thumb_pad_tilt_rad);
     let pad_body = w.bodies.insert(RigidBodyBuilder::fixed());
-    let thumb_pad_collider = w.colliders.insert_with_parent(
+    let c = w.colliders.insert_with_parent(
         ColliderBuilder::cuboid(he[0], he[1], he[2])
             .position(Pose::from_parts(top + pad_rot * (-Vector::Z * he[2]), pad_rot))
             .friction(scene.thumb_pad_friction)
-            .collision_groups(world_groups),
+            .collision_groups(groups().1),
         pad_body,
         &mut w.bodies,
     );
-    parts.push((thumb_pad_collider, Part::ThumbPad));
+    parts.push((c, Part::ThumbPad));
+    c
+}
 
-    // Object flush on the thumb pad: at (offset, half-height) in the pad frame, rotated with the
-    // pad and then yawed about its normal (which leaves the extent along the normal unchanged).
+/// The object flush on the thumb pad: at (offset, half-height) in the pad frame, rotated with
+/// the pad and then yawed about its normal (which leaves the extent along the normal unchanged).
+/// Returns its body, collider and start position [m].
+fn insert_object(
+    w: &mut World,
+    scene: &SceneParams,
+    top: Vector,
+    pad_rot: Rotation,
+    parts: &mut Vec<(ColliderHandle, Part)>,
+) -> Result<(RigidBodyHandle, ColliderHandle, Vector), CoreError> {
     let o = &scene.object;
     let hz = object_half_height(o.shape, o.size_m);
     let object_start = top + pad_rot * Vector::new(o.offset_m[0], o.offset_m[1], hz);
@@ -309,51 +382,51 @@ pub fn build(
             .can_sleep(false)
             .ccd_enabled(false),
     );
-    let shape = object_shape(o.shape, o.size_m);
-    let g = arr(scene.gravity_m_per_s2);
-    let down = if g.length() > 0.0 { g / g.length() } else { -Vector::Y };
-    let extent_down = extent_along(&shape, object_rot, down).ok_or_else(|| CoreError::InvalidParameter {
-        field: "scene.object.shape".into(),
-        value: format!("{:?}", o.shape),
-        reason: "the shape has no support map".into(),
-    })?;
-    let object_collider = w.colliders.insert_with_parent(
-        ColliderBuilder::new(shape).mass(o.mass_kg).friction(o.friction).collision_groups(world_groups),
+    let c = w.colliders.insert_with_parent(
+        ColliderBuilder::new(object_shape(o.shape, o.size_m))
+            .mass(o.mass_kg)
+            .friction(o.friction)
+            .collision_groups(groups().1),
         object,
         &mut w.bodies,
     );
-    parts.push((object_collider, Part::Object));
+    parts.push((c, Part::Object));
+    Ok((object, c, object_start))
+}
 
-    // Support: a plate under the object along gravity (none without gravity), touching the
-    // rotated object's lowest point along gravity.
+/// The support: a plate under the object along gravity (disabled without gravity), touching
+/// the rotated object's lowest point along gravity.
+fn insert_support(
+    w: &mut World,
+    scene: &SceneParams,
+    object_start: Vector,
+    parts: &mut Vec<(ColliderHandle, Part)>,
+) -> Result<ColliderHandle, CoreError> {
+    let o = &scene.object;
+    let g = arr(scene.gravity_m_per_s2);
+    let down = if g.length() > 0.0 { g / g.length() } else { -Vector::Y };
+    let object_rot = object_start_rotation(scene.thumb_pad_tilt_rad, o.yaw_rad);
+    let extent_down = extent_along(&object_shape(o.shape, o.size_m), object_rot, down).ok_or_else(|| {
+        CoreError::InvalidParameter {
+            field: "scene.object.shape".into(),
+            value: format!("{:?}", o.shape),
+            reason: "the shape has no support map".into(),
+        }
+    })?;
     let t = scene.support_half_thickness_m;
     let rot = Rotation::from_rotation_arc(Vector::Y, -down);
     let support_body = w.bodies.insert(RigidBodyBuilder::fixed());
-    let support_collider = w.colliders.insert_with_parent(
+    let c = w.colliders.insert_with_parent(
         ColliderBuilder::cuboid(o.size_m * 1.5, t, o.size_m * 1.5)
             .position(Pose::from_parts(object_start + down * (extent_down + t), rot))
             .friction(o.friction)
-            .collision_groups(world_groups)
+            .collision_groups(groups().1)
             .enabled(g.length() > 0.0),
         support_body,
         &mut w.bodies,
     );
-    parts.push((support_collider, Part::Support));
-
-    let handles = Handles {
-        palm,
-        links,
-        joints,
-        axes_local,
-        tip_collider,
-        thumb_pad_collider,
-        object,
-        object_collider,
-        support_collider,
-        parts,
-        object_start,
-    };
-    Ok((w, handles))
+    parts.push((c, Part::Support));
+    Ok(c)
 }
 
 #[cfg(test)]

@@ -4,10 +4,9 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
-mod common;
-
 use nalgebra::DVector;
 use tendon_core::{JointLaw, JointTargets, Law, Targets};
+use tendon_fixtures::limits;
 use tendon_sim::{PlantKind, SimParams};
 
 #[test]
@@ -17,12 +16,12 @@ fn passive_settling_dissipates_energy() {
     p.core.joint.kd_nms_per_rad = 0.0;
     p.scene.object.offset_m = [0.0, 0.06]; // out of reach
     p.scene.gravity_m_per_s2 = [0.0; 3];
-    let mut sim = common::sim(p.clone(), Law::Joint(JointLaw::Torque), PlantKind::Rapier);
+    let mut sim = limits::sim(p.clone(), Law::Joint(JointLaw::Torque), PlantKind::Rapier);
     let t = Targets::Joint(JointTargets::position(DVector::from_column_slice(&p.scene.start_posture_rad)));
     // Excite: a short torque pulse on every joint, then zero targets.
     let mut kick = JointTargets::position(DVector::from_column_slice(&p.scene.start_posture_rad));
     kick.tau_d = DVector::from_vec(vec![0.02, -0.05, 0.03, 0.02]);
-    common::run(&mut sim, &Targets::Joint(kick), 3);
+    limits::run(&mut sim, &Targets::Joint(kick), 3);
     let energy = |sim: &tendon_sim::Sim| sim.rapier().unwrap().kinetic_energy_j();
     let e0 = energy(&sim);
     assert!(e0 > 1e-6, "excited: {e0}");
@@ -31,7 +30,7 @@ fn passive_settling_dissipates_energy() {
     for _ in 0..10 {
         let mut peak: f64 = 0.0;
         for _ in 0..50 {
-            common::run(&mut sim, &t, 1);
+            limits::run(&mut sim, &t, 1);
             peak = peak.max(energy(&sim));
         }
         window_peaks.push(peak);

@@ -4,10 +4,9 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
-mod common;
-
 use nalgebra::{DVector, Vector3};
 use tendon_core::{CartesianLaw, CartesianTargets, JointLaw, JointTargets, Law, Targets};
+use tendon_fixtures::limits;
 use tendon_sim::{PlantKind, SimParams};
 
 fn free_params() -> SimParams {
@@ -20,12 +19,12 @@ fn free_params() -> SimParams {
 /// Peak |Δq_k| over a 0.6 s response to a 0.05 rad step of joint 3, relative to joint 3's.
 fn joint_coupling(law: JointLaw) -> [f64; 4] {
     let p = free_params();
-    let mut sim = common::sim(p.clone(), Law::Joint(law), PlantKind::Rapier);
+    let mut sim = limits::sim(p.clone(), Law::Joint(law), PlantKind::Rapier);
     let q0 = DVector::from_column_slice(&p.scene.start_posture_rad);
     let mut t = JointTargets::position(q0.clone());
     t.q_d[2] += 0.05;
     let mut peak = [0.0f64; 4];
-    for out in common::run(&mut sim, &Targets::Joint(t), 30) {
+    for out in limits::run(&mut sim, &Targets::Joint(t), 30) {
         let tr = out.trace.unwrap();
         for k in 0..out.ticks {
             for j in 0..4 {
@@ -53,13 +52,13 @@ fn generic_joint_law_decouples_and_torque_law_couples() {
 /// Peak off-axis / on-axis endpoint excursion after a 3 mm x_d step along `axis`.
 fn cartesian_coupling(law: CartesianLaw, axis: usize) -> f64 {
     let p = free_params();
-    let mut sim = common::sim(p, Law::Cartesian(law), PlantKind::Rapier);
+    let mut sim = limits::sim(p, Law::Cartesian(law), PlantKind::Rapier);
     let x0 = Vector3::from(sim.readouts().tip_position);
     let mut x_d = x0;
     x_d[axis] += if axis == 2 { 0.003 } else { -0.003 };
     let t = Targets::Cartesian(CartesianTargets { x_d, xdot_d: Vector3::zeros(), f_d: Vector3::zeros() });
     let mut peak = [0.0f64; 3];
-    for out in common::run(&mut sim, &t, 30) {
+    for out in limits::run(&mut sim, &t, 30) {
         let tr = out.trace.unwrap();
         for k in 0..out.ticks {
             for j in 0..3 {

@@ -4,11 +4,10 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
-mod common;
-
 use nalgebra::Vector3;
 use tendon_core::{CartesianLaw, CartesianTargets, Law, Targets};
-use tendon_sim::pinch::{PinchPhase, ScriptedPinch};
+use tendon_fixtures::limits;
+use tendon_fixtures::{PinchPhase, ScriptedPinch};
 use tendon_sim::sensing::joint_torques_of_tip_force;
 use tendon_sim::{PlantKind, SimParams};
 
@@ -18,13 +17,13 @@ fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
 
 #[test]
 fn pinch_holds_the_object_and_tracks_the_force() {
-    let mut sim = common::sim(SimParams::default(), Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier);
+    let mut sim = limits::sim(SimParams::default(), Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier);
     let m = sim.controller().routing().tendons();
     let mut pinch = ScriptedPinch::new(&sim, 3.0);
     // Close and press for 1 s on the support, then withdraw it.
     for _ in 0..50 {
         let t = pinch.update(&sim);
-        common::check_limits(&sim.step(&t).unwrap(), m);
+        limits::check_limits(&sim.step(&t).unwrap(), m);
     }
     assert_eq!(pinch.phase, PinchPhase::Hold);
     sim.set_support(false);
@@ -34,7 +33,7 @@ fn pinch_holds_the_object_and_tracks_the_force() {
     let mut forces = Vec::new();
     for _ in 0..500 {
         let t = pinch.update(&sim);
-        common::check_limits(&sim.step(&t).unwrap(), m);
+        limits::check_limits(&sim.step(&t).unwrap(), m);
         forces.push(sim.readouts().tip_force);
     }
     let r = sim.readouts();
@@ -52,7 +51,7 @@ fn pinch_holds_the_object_and_tracks_the_force() {
     pinch.targets.f_d = Vector3::new(0.0, 0.0, -4.0);
     for _ in 0..100 {
         let t = pinch.update(&sim);
-        common::check_limits(&sim.step(&t).unwrap(), m);
+        limits::check_limits(&sim.step(&t).unwrap(), m);
     }
     let after = sim.readouts().tip_force;
     let d = [after[0] - before[0], after[1] - before[1], after[2] - before[2]];
@@ -71,7 +70,7 @@ fn static_contact_satisfies_tau_equals_jt_f() {
     p.scene.gravity_m_per_s2 = [0.0; 3];
     p.scene.object.offset_m = [0.0, 0.06];
     p.scene.thumb_pad_top_m[2] += 2.0 * p.scene.object.size_m;
-    let mut sim = common::sim(p.clone(), Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier);
+    let mut sim = limits::sim(p.clone(), Law::Cartesian(CartesianLaw::Generic), PlantKind::Rapier);
     let x0 = Vector3::from(sim.readouts().tip_position);
     let pad_z = p.scene.thumb_pad_top_m[2] + p.scene.tip_pad_radius_m;
     // Lower x_d by 0.5 mm per policy step; on contact hold x_d there and press with f_d
@@ -88,7 +87,7 @@ fn static_contact_satisfies_tau_equals_jt_f() {
             x_d.z = (x_d.z - 0.0005).max(pad_z - 0.002);
         }
         let t = Targets::Cartesian(CartesianTargets { x_d, xdot_d: Vector3::zeros(), f_d });
-        common::run(&mut sim, &t, 1);
+        limits::run(&mut sim, &t, 1);
     }
     assert!(f_d.z < 0.0, "never touched the pad");
     let r = sim.readouts();

@@ -2,11 +2,10 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
-mod common;
-
 use nalgebra::{DVector, Vector3};
 use tendon_core::{CartesianLaw, CartesianTargets, CoreError, JointLaw, JointTargets, Law, Targets};
-use tendon_sim::pinch::ScriptedPinch;
+use tendon_fixtures::limits;
+use tendon_fixtures::ScriptedPinch;
 use tendon_sim::{EpisodeScene, ObjectShape, PlantKind, Readouts, Sim, SimParams};
 
 /// A scene away from the nominal one in every field an episode varies.
@@ -139,12 +138,12 @@ fn a_diverging_simulation_is_a_typed_error_not_nan() {
 fn every_law_runs_on_every_plant() {
     for plant in [PlantKind::Rapier, PlantKind::PaperFree, PlantKind::PaperClamped] {
         for law in JointLaw::ALL {
-            let mut sim = common::sim(SimParams::default(), Law::Joint(*law), plant);
+            let mut sim = limits::sim(SimParams::default(), Law::Joint(*law), plant);
             let mut t = JointTargets::position(DVector::from_column_slice(&sim.params().scene.start_posture_rad));
             t.q_d[2] += 0.05;
             t.tau_d[2] = if plant == PlantKind::PaperClamped { 0.01 } else { 0.0 };
             let q_before = sim.readouts().q;
-            common::run(&mut sim, &Targets::Joint(t), 10);
+            limits::run(&mut sim, &Targets::Joint(t), 10);
             let moved = (sim.readouts().q[2] - q_before[2]).abs();
             assert!(
                 if plant == PlantKind::PaperClamped { moved == 0.0 } else { moved > 0.01 },
@@ -153,14 +152,14 @@ fn every_law_runs_on_every_plant() {
             );
         }
         for law in CartesianLaw::ALL {
-            let mut sim = common::sim(SimParams::default(), Law::Cartesian(*law), plant);
+            let mut sim = limits::sim(SimParams::default(), Law::Cartesian(*law), plant);
             let x0 = Vector3::from(sim.readouts().tip_position);
             let t = CartesianTargets {
                 x_d: x0 + Vector3::new(0.0, 0.0, 0.002),
                 xdot_d: Vector3::zeros(),
                 f_d: Vector3::zeros(),
             };
-            common::run(&mut sim, &Targets::Cartesian(t), 10);
+            limits::run(&mut sim, &Targets::Cartesian(t), 10);
             let r = sim.readouts();
             assert!(r.tip_position.iter().all(|v| v.is_finite()), "{law} on {}", plant.as_str());
         }

@@ -282,7 +282,7 @@ mod tests {
             assert!((x - y).abs() < 1e-12);
         }
         assert_eq!(
-            task.spec().targets_of(&[-5.0; 6]).f_d,
+            task.spec().targets_of(&[-5.0; ACTION_LEN]).f_d,
             Vector3::new(-2.0, -2.0, -8.0),
             "actions are clipped into [-1, 1]"
         );

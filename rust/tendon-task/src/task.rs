@@ -8,6 +8,16 @@ use tendon_core::CoreError;
 use crate::layout::{InfoRecord, Layout, ObsSink};
 use crate::pinch::Pinch;
 
+/// Checks an action's length and that every entry is finite, naming each entry that is not.
+pub fn check_finite_action(len: usize, action: &[f64]) -> Result<(), CoreError> {
+    tendon_core::error::check_len("action", len, action.len())?;
+    let bad: Vec<usize> = action.iter().enumerate().filter(|(_, v)| !v.is_finite()).map(|(i, _)| i).collect();
+    if bad.is_empty() {
+        return Ok(());
+    }
+    Err(tendon_core::check::invalid("action", format!("{action:?}"), format!("non-finite entries at {bad:?}")))
+}
+
 /// What one step gives besides the observation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Transition<I> {
@@ -39,12 +49,7 @@ pub trait Task: Clone + Send {
     fn reset(&mut self, episode_seed: u64, options: &Self::Options) -> Result<(), CoreError>;
     /// Checks an action's length and that every entry is finite (naming each one that is not).
     fn check_action(&self, action: &[f64]) -> Result<(), CoreError> {
-        tendon_core::error::check_len("action", self.action_len(), action.len())?;
-        let bad: Vec<usize> = action.iter().enumerate().filter(|(_, v)| !v.is_finite()).map(|(i, _)| i).collect();
-        if bad.is_empty() {
-            return Ok(());
-        }
-        Err(tendon_core::check::invalid("action", format!("{action:?}"), format!("non-finite entries at {bad:?}")))
+        check_finite_action(self.action_len(), action)
     }
     /// One step with `action` (already checked).
     fn step(&mut self, action: &[f64]) -> Transition<Self::Info>;

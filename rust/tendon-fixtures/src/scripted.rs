@@ -1,11 +1,13 @@
 //! A scripted pinch on the Cartesian interface: close onto the object, then hold x_d at the
 //! contact and press with f_d along the pad normal (the paper's use of (31): "x_d is set to x
-//! as soon as a stiff contact with friction is realized"). Used by tests and benchmarks.
+//! as soon as a stiff contact with friction is realized"), reading the simulation's true state. The
+//! task's deployable scripted grasp is Python's `tendon_env.scripted.ScriptedPinch`, which reads
+//! only the observation.
 
 use nalgebra::Vector3;
 use tendon_core::{CartesianTargets, CoreError, Targets};
 
-use crate::sim::Sim;
+use tendon_sim::Sim;
 
 /// Phase of the scripted pinch.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,7 +34,8 @@ impl ScriptedPinch {
     pub fn new(sim: &Sim, grip_force_n: f64) -> Self {
         let r = sim.readouts();
         let p = sim.params();
-        let top = r.object_position[2] + crate::scene::object_half_height(p.scene.object.shape, p.scene.object.size_m);
+        let top =
+            r.object_position[2] + tendon_sim::scene::object_half_height(p.scene.object.shape, p.scene.object.size_m);
         let x_d = Vector3::new(r.object_position[0], r.object_position[1], top + p.scene.tip_pad_radius_m - 0.002);
         Self {
             grip_force_n,

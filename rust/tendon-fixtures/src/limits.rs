@@ -1,5 +1,4 @@
-//! Shared helpers of the tendon-sim tests.
-#![allow(dead_code, clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+//! A simulation that records every tick, and the checks of the actuation limits on each tick.
 
 use tendon_core::{Law, Targets};
 use tendon_sim::{PlantKind, Sim, SimParams, StepOutput};
@@ -7,8 +6,9 @@ use tendon_sim::{PlantKind, Sim, SimParams, StepOutput};
 /// Largest tolerated tracking excursion of a measured tendon force outside [12, 100] N.
 pub const MAX_EXCURSION_N: f64 = 2.0;
 
+/// A simulation that records every tick (for [`check_limits`]); panics on invalid parameters.
 pub fn sim(params: SimParams, law: Law, plant: PlantKind) -> Sim {
-    let mut s = Sim::new(params, law, plant).unwrap();
+    let mut s = Sim::new(params, law, plant).expect("valid parameters");
     s.set_recording(true);
     s
 }
@@ -39,7 +39,7 @@ pub fn run(sim: &mut Sim, targets: &Targets, n: usize) -> Vec<StepOutput> {
     let m = sim.controller().routing().tendons();
     (0..n)
         .map(|_| {
-            let out = sim.step(targets).unwrap();
+            let out = sim.step(targets).expect("the simulation does not diverge");
             check_limits(&out, m);
             out
         })
