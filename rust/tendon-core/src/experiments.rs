@@ -10,7 +10,7 @@ use crate::plant::{PaperPlant, PaperPlantKind};
 use crate::runner::{Runner, TickRecord};
 
 /// Control tick of the experiments [s] (1 kHz).
-pub const DT_S: f64 = 0.001;
+pub const TICK_S: f64 = 0.001;
 
 /// Initial posture of the experiments [rad]: a flexed, well-conditioned finger.
 /// Equal to the default null-space posture of (32), so that law starts at rest too.
@@ -23,7 +23,7 @@ pub fn paper_runner(params: &Params, law: Law, kind: PaperPlantKind) -> Result<R
     let f_t0 = controller.tension().pretension();
     let q0 = DVector::from_column_slice(&START_POSTURE_RAD);
     let plant = PaperPlant::new(kind, routing, *controller.kinematics(), params.actuation, q0, f_t0)?;
-    Ok(Runner::new(controller, plant, DT_S))
+    Ok(Runner::new(controller, plant, TICK_S))
 }
 
 /// Fig. 5 / Fig. 6: a step of joint `joint` (0-based). In free space the step is Δq_d [rad]
@@ -43,7 +43,7 @@ pub fn joint_step(
         PaperPlantKind::Free => targets.q_d[joint] += step,
         PaperPlantKind::Clamped => targets.tau_d[joint] += step,
     }
-    runner.run(&Targets::Joint(targets), (seconds / DT_S).round() as usize)
+    runner.run(&Targets::Joint(targets), (seconds / TICK_S).round() as usize)
 }
 
 /// Fig. 7 / Fig. 8 / Fig. 9: a step of Cartesian component `axis` (0 = x, 1 = y, 2 = z). In
@@ -64,7 +64,7 @@ pub fn cartesian_step(
         PaperPlantKind::Free => t.x_d[axis] += step,
         PaperPlantKind::Clamped => t.f_d[axis] += step,
     }
-    runner.run(&Targets::Cartesian(t), (seconds / DT_S).round() as usize)
+    runner.run(&Targets::Cartesian(t), (seconds / TICK_S).round() as usize)
 }
 
 /// Largest |value − value at t = 0| of component `k` over a trajectory, for joint angles.

@@ -5,7 +5,7 @@
 
 use nalgebra::DVector;
 use tendon_core::experiments::{
-    cartesian_step, joint_step, max_joint_excursion, max_tip_excursion, nullspace_drift, DT_S,
+    cartesian_step, joint_step, max_joint_excursion, max_tip_excursion, nullspace_drift, TICK_S,
 };
 use tendon_core::{CartesianLaw, JointLaw, Law, PaperPlantKind, Params, TickRecord};
 
@@ -18,7 +18,7 @@ fn free_joint_step(law: JointLaw, seconds: f64) -> Vec<TickRecord> {
 
 /// Mean acceleration over the first ticks: q̇ after EARLY_TICK ticks / elapsed time.
 fn initial_acceleration(recs: &[TickRecord]) -> DVector<f64> {
-    &recs[EARLY_TICK].measurement.qdot / (EARLY_TICK as f64 * DT_S)
+    &recs[EARLY_TICK].measurement.qdot / (EARLY_TICK as f64 * TICK_S)
 }
 
 #[test]
