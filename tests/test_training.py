@@ -430,3 +430,20 @@ def test_power_script_prints_and_rejects_bad_rates() -> None:
         [sys.executable, script, "--success", "1.2", "0.5"], capture_output=True, text=True, timeout=120
     )
     assert bad.returncode == 2 and "--success" in bad.stderr
+
+
+def test_the_report_states_the_success_rule_the_tasks_count(monkeypatch) -> None:
+    """The report's success sentence comes from the tiers' specs: the committed reports state the
+    rule the task counts, and a tier that counts differently is named with its own rule."""
+    report = _training_module("pinch_benchmark.report")
+    tiers = list(report.TIERS)
+    rule = report.success_rule(tiers)
+    assert "±20 %" in rule and "slip < 5 mm" in rule and "of the 5 s episode" in rule
+    for md in (ROOT / "results" / "benchmark.md", ROOT / "results" / "ppo_on_default" / "benchmark.md"):
+        assert rule in md.read_text(), md
+    base = report.tier_overrides
+    monkeypatch.setattr(
+        report, "tier_overrides", lambda t: {**base(t), "force_tolerance": 0.25} if t == "hard" else base(t)
+    )
+    split = report.success_rule(["default", "hard"])
+    assert "`default`: " in split and "`hard`: " in split and "±25 %" in split.split("`hard`: ")[1]
