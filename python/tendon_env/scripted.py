@@ -123,7 +123,7 @@ class ScriptedPinch:
         }
 
     def to_action(self, x_d: np.ndarray, f_d: np.ndarray) -> np.ndarray:
-        """SI targets (N, 3) → normalised actions (N, 6) by the task's inverse action map."""
+        """SI targets (N, 3) → normalised actions (N, action length) by the task's inverse action map."""
         return self._spec.action_of(np.atleast_2d(x_d), np.atleast_2d(f_d)).astype(np.float32)
 
     def predict(
