@@ -5,7 +5,7 @@ use numpy::{PyArray1, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use tendon_sim::flat::write_readouts;
-use tendon_sim::render::check_size;
+use tendon_sim::render::check_render_size;
 use tendon_task::layout::Float32Writer;
 use tendon_task::{Episodic, Pinch, PinchOptions, Task};
 
@@ -41,8 +41,7 @@ impl PyPinch {
         render_height: usize,
     ) -> PyResult<Self> {
         guard(|| {
-            check_size("render_width", render_width).py()?;
-            check_size("render_height", render_height).py()?;
+            check_render_size(render_width, render_height).py()?;
             Ok(Self { env: Episodic::new(task_of(config, sim_params)?), render_size: (render_width, render_height) })
         })
     }

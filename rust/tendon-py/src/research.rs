@@ -5,7 +5,7 @@ use numpy::{PyArray1, PyArray3, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyType};
 use tendon_core::CoreError;
-use tendon_sim::render::check_size;
+use tendon_sim::render::check_render_size;
 use tendon_sim::{PlantKind, Readouts, Sim, SimParams};
 use tendon_task::layout::Float32Writer;
 use tendon_task::{ActionScale, ResearchKind, ResearchSpec};
@@ -35,8 +35,7 @@ fn law_of(kind: &str, law: &str) -> Result<tendon_core::Law, CoreError> {
 
 fn spec_of(args: &Args, params: &SimParams) -> Result<ResearchSpec, CoreError> {
     let (kind, scale, tau, w, h) = args;
-    check_size("render_width", *w)?;
-    check_size("render_height", *h)?;
+    check_render_size(*w, *h)?;
     ResearchSpec::new(kind.parse::<ResearchKind>()?, scale.parse::<ActionScale>()?, *tau, params)
 }
 

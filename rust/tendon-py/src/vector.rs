@@ -6,7 +6,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 use tendon_core::CoreError;
 use tendon_sim::flat::write_readouts;
-use tendon_sim::render::check_size;
+use tendon_sim::render::check_render_size;
 use tendon_task::{AutoresetMode, Pinch, PinchOptions, StepBuffers, VecEnv};
 
 use crate::convert::{check_rank, frame, from_py, real_array, reset_info, task_of, Reduced};
@@ -47,8 +47,7 @@ impl PyPinchVector {
     ) -> PyResult<Self> {
         guard(|| {
             let mode: AutoresetMode = autoreset_mode.parse().py()?;
-            check_size("render_width", render_width).py()?;
-            check_size("render_height", render_height).py()?;
+            check_render_size(render_width, render_height).py()?;
             let task = task_of(config, sim_params)?;
             let limit = max_episode_steps.unwrap_or_else(|| task.spec().max_episode_steps());
             let venv = VecEnv::new(task, num_envs, num_threads, mode, limit).py()?;

@@ -161,6 +161,12 @@ impl Image {
     }
 }
 
+/// Checks the render size an env is built with (`render_width`, `render_height`).
+pub fn check_render_size(width: usize, height: usize) -> Result<(), CoreError> {
+    check_size("render_width", width)?;
+    check_size("render_height", height)
+}
+
 /// Checks an image side (1..=[`MAX_IMAGE_SIZE`] pixels), naming its `field`.
 pub fn check_size(field: &str, value: usize) -> Result<(), CoreError> {
     if (1..=MAX_IMAGE_SIZE).contains(&value) {

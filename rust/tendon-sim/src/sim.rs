@@ -119,6 +119,18 @@ pub struct StepOutput {
     pub trace: Option<TickTrace>,
 }
 
+impl StepOutput {
+    /// A step with no tick counted yet (a step's start; a step that diverged counts none).
+    pub const NO_TICKS: Self = Self {
+        ticks: 0,
+        tension_saturated_ticks: 0,
+        tendon_range_ticks: 0,
+        torque_scaled_ticks: 0,
+        peak_tendon_force_n: 0.0,
+        trace: None,
+    };
+}
+
 /// Named readouts of the current state (palm frame, SI units).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Readouts {
@@ -363,14 +375,7 @@ impl Sim {
         let (f_lo, f_hi) = (self.params.core.tension.f_min_n, self.params.core.tension.f_max_n);
         let n = self.params.timing.ticks_per_step;
         let m = self.controller.routing().tendons();
-        let mut out = StepOutput {
-            ticks: 0,
-            tension_saturated_ticks: 0,
-            tendon_range_ticks: 0,
-            torque_scaled_ticks: 0,
-            peak_tendon_force_n: 0.0,
-            trace: None,
-        };
+        let mut out = StepOutput::NO_TICKS;
         let mut trace = self.record.then(|| TickTrace {
             q: Vec::with_capacity(4 * n),
             tau: Vec::with_capacity(4 * n),

@@ -184,16 +184,6 @@ impl Pinch {
     }
 }
 
-/// What a step that diverged counts: no tick.
-const NO_TICKS: StepOutput = StepOutput {
-    ticks: 0,
-    tension_saturated_ticks: 0,
-    tendon_range_ticks: 0,
-    torque_scaled_ticks: 0,
-    peak_tendon_force_n: 0.0,
-    trace: None,
-};
-
 impl Task for Pinch {
     type Options = PinchOptions;
     type Info = PinchInfo;
@@ -229,7 +219,7 @@ impl Task for Pinch {
         let (out, error) = match disturbed.and_then(|_| self.sim.step(&targets)) {
             Ok(out) => (out, None),
             // The readouts show the last valid state; no tick of the step counts.
-            Err(e) => (NO_TICKS, Some(e)),
+            Err(e) => (StepOutput::NO_TICKS, Some(e)),
         };
         self.last = self.sim.readouts();
         if let Some(s) = self.state.sensors.as_mut() {
