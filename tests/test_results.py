@@ -12,10 +12,14 @@ from pathlib import Path
 
 import pytest
 
+import tendon_env
+from tendon_env.envs.pinch import tier_overrides
+
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "results"  # the main command's report
 PLAIN_RESULTS = RESULTS / "ppo_on_default"  # PPO trained on `default` alone, for comparison
 LEARNED = "ppo+scripted:ppo_residual_pinch"  # the shipped learned policy
+CEILING = "oracle (privileged, not deployable)"  # the ceiling column: privileged candidates' best
 PLAIN = "ppo:ppo_pinch"
 # Each report: its directory and the policies its command runs (besides random, always there).
 REPORTS = {
@@ -68,9 +72,14 @@ def test_a_fixed_subset_of_the_committed_benchmark_is_reproduced(report, tmp_pat
     assert done.returncode == 0, done.stderr[-4000:]
     fresh = episodes(tmp_path / "episodes.csv")
     first = min(int(r["seed"]) for r in fresh)
-    committed = [r for r in episodes(out / "episodes.csv") if r["tier"] in tiers and int(r["seed"]) < first + 6]
-    assert len(fresh) == 3 * (len(policies) + 1) * 6  # tiers × (policies, random) × seeds
-    assert fresh == committed
+    every = episodes(out / "episodes.csv")
+    committed = [r for r in every if r["tier"] in tiers and int(r["seed"]) < first + 6]
+    compared = [r for r in fresh if not r["policy"].startswith("oracle:")]
+    assert len(compared) == 3 * (len(policies) + 1) * 6  # tiers × (policies, random) × seeds
+    # The privileged candidates' rows too, where the committed report has them (the oracle is
+    # deterministic per seed): a report made before the ceiling existed has none.
+    names = {r["policy"] for r in every}
+    assert [r for r in fresh if r["policy"] in names] == committed
 
 
 @pytest.mark.parametrize("report", list(REPORTS))
@@ -79,11 +88,30 @@ def test_the_committed_summary_is_computed_from_its_episodes(report) -> None:
     rows = episodes(out / "episodes.csv")
     table = summary((out / "benchmark.md").read_text())
     assert set(table) == {r["tier"] for r in rows}
+    rate_of = lambda eps: round(sum(r["success"] == "1" for r in eps) / len(eps), 3)  # noqa: E731
     for tier, res in table.items():
         for name, (rate, _, _) in res.items():
+            if name == CEILING:
+                # The better candidate: the oracle, or a learned policy fed the true observation
+                # (its own episodes where the tier senses ideally).
+                cands = {r["policy"] for r in rows if r["policy"].startswith("oracle:")}
+                ideal = tendon_env.PinchSpec(tier_overrides(tier)).ideal_sensing
+                rates = [
+                    rate_of([r for r in rows if r["tier"] == tier and r["policy"] == c])
+                    for c in cands
+                    if any(r["tier"] == tier and r["policy"] == c for r in rows)
+                ]
+                if ideal:
+                    rates += [
+                        rate_of([r for r in rows if r["tier"] == tier and r["policy"] == n])
+                        for n in res
+                        if n not in (CEILING, "random", "scripted")
+                    ]
+                assert rate == max(rates), tier
+                continue
             eps = [r for r in rows if r["tier"] == tier and r["policy"] == name]
             assert len(eps) >= 200, (tier, name)
-            assert rate == round(sum(r["success"] == "1" for r in eps) / len(eps), 3), (tier, name)
+            assert rate == rate_of(eps), (tier, name)
 
 
 def separated(res: dict[str, tuple[float, float, float]], a: str, b: str) -> bool:
@@ -110,6 +138,20 @@ def test_the_committed_benchmark_has_headroom_and_a_working_default() -> None:
     assert all(table["hard"][g][0] < 0.95 for g in grasps)
     assert any(separated(res, "scripted", LEARNED) for res in table.values())
     assert all(res["random"][0] <= min(res[g][0] for g in grasps) for res in table.values())
+
+
+def test_the_ceiling_bounds_both_grasps_on_every_tier_and_hard_is_ablated() -> None:
+    """Issue 23's bar: the ceiling column is ≥ the scripted grasp and ≥ the shipped policy on every
+    tier (point estimates); the ablation table has `hard` without each condition group."""
+    report = (RESULTS / "benchmark.md").read_text()
+    table = summary(report)
+    for tier, res in table.items():
+        assert res[CEILING][0] >= max(res["scripted"][0], res[LEARNED][0]), tier
+    ablation = report.split("## What each condition costs on `hard`")[1].split("\n## ")[0]
+    for group in tendon_env._core.PINCH_GROUPS:
+        assert f"| `hard − {group}` |" in ablation, group
+    rows = episodes(RESULTS / "ablation.csv")
+    assert {r["tier"] for r in rows} == {f"hard − {g}" for g in tendon_env._core.PINCH_GROUPS}
 
 
 def test_the_report_lists_the_tiers_that_separate_two_grasps() -> None:

@@ -11,6 +11,7 @@ from typing_extensions import Self, final
 __all__ = [
     "CARTESIAN_LAWS",
     "JOINT_LAWS",
+    "PINCH_GROUPS",
     "PLANTS",
     "Pinch",
     "PinchSpec",
@@ -30,6 +31,7 @@ __all__ = [
     "position_17",
     "pinch_tier_overrides",
     "pinch_tiers",
+    "pinch_without_overrides",
     "pretension",
     "readout_layout",
     "routing_matrix",
@@ -42,6 +44,8 @@ __version__: Final[str]
 JOINT_LAWS: Final[list[str]]
 CARTESIAN_LAWS: Final[list[str]]
 PLANTS: Final[list[str]]
+#: The condition groups that the ``hard`` tier combines (each a tier of its own).
+PINCH_GROUPS: Final[list[str]]
 
 _F64 = npt.NDArray[np.float64]
 
@@ -135,6 +139,10 @@ def pinch_tiers() -> list[tuple[str, str]]:
 def pinch_tier_overrides(name: str, sim_params: Any = None) -> dict[str, Any]:
     """The keyword arguments that turn the default pinch task into tier ``name``."""
 
+def pinch_without_overrides(group: str) -> dict[str, Any]:
+    """The keyword arguments that turn ``hard`` into ``hard`` without condition group ``group``
+    (one of ``PINCH_GROUPS``; its fields back at their defaults): pass them with ``tier="hard"``."""
+
 def routing_matrix(params_json: str = "{}") -> npt.NDArray[np.float64]: ...
 def pretension(params_json: str = "{}") -> _F64: ...
 def forward_kinematics(q: _F64, params_json: str = "{}") -> _F64: ...
@@ -176,6 +184,11 @@ class PinchSpec:
         """The full configuration, defaults filled in."""
     def observation_fields(self) -> list[dict[str, Any]]:
         """The observation layout: per field ``name``, ``start``, ``stop``, ``low``, ``high``, ``unit``, ``doc``."""
+    def privileged_fields(self) -> list[dict[str, Any]]:
+        """The privileged block's layout (``tendon_task::privileged``), fields as in
+        ``observation_fields``: the true observation (the observation's fields, noise- and
+        latency-free) first, then the object's true state, the contact, the drawn episode, the
+        disturbance over the coming step and the target force ahead."""
     @staticmethod
     def info_fields() -> list[tuple[str, str]]:
         """Names and kinds (``"float"``, ``"bool"``, ``"int"``) of the per-step info entries."""
@@ -183,6 +196,10 @@ class PinchSpec:
     def reward_terms() -> list[dict[str, str]]:
         """The reward terms in the order they are summed: ``name``, ``weight`` (its keyword
         argument), ``info`` (its step-info key), ``doc``."""
+    @property
+    def ideal_sensing(self) -> bool:
+        """Whether every episode's sensing is ideal (no noise, no observation latency): the
+        observation is then the true one, bit for bit."""
     @property
     def action_len(self) -> int:
         """Length of an action."""
@@ -227,6 +244,8 @@ class Pinch:
             one raises ``ConfigError`` naming it).
         sim_params: tendon-sim ``SimParams`` (nested dict, same rules).
         render_width, render_height: the frames of ``render`` [pixels] (1…4096).
+        privileged: each observation is followed by the privileged block (its layout:
+            ``PinchSpec.privileged_fields``), for critics, teachers and oracles.
     """
 
     def __new__(
@@ -235,9 +254,13 @@ class Pinch:
         sim_params: dict[str, Any] | None = None,
         render_width: int = 256,
         render_height: int = 256,
+        privileged: bool = False,
     ) -> Self: ...
     def spec(self) -> PinchSpec:
         """The task's spec."""
+    @property
+    def privileged(self) -> bool:
+        """Whether each observation is followed by the privileged block."""
     @property
     def is_seeded(self) -> bool:
         """Whether a seed was ever given to ``reset``."""
@@ -335,7 +358,8 @@ class PinchVector:
         num_threads: pool size (0: all cores).
         autoreset_mode: ``"next_step"`` or ``"same_step"``.
         max_episode_steps: the time limit (None: the task's ``max_episode_steps``).
-        config, sim_params, render_width, render_height: as for ``Pinch``.
+        config, sim_params, render_width, render_height, privileged: as for ``Pinch`` (rows of
+            ``obs`` and ``final_obs`` are then the observation followed by the privileged block).
     """
 
     def __new__(
@@ -348,9 +372,13 @@ class PinchVector:
         sim_params: dict[str, Any] | None = None,
         render_width: int = 256,
         render_height: int = 256,
+        privileged: bool = False,
     ) -> Self: ...
     def spec(self) -> PinchSpec:
         """The task's spec (every env shares it)."""
+    @property
+    def privileged(self) -> bool:
+        """Whether each row is the observation followed by the privileged block."""
     @property
     def num_envs(self) -> int: ...
     @property

@@ -17,7 +17,10 @@ the base's phase (0 approach, 1 hold; ``EXTRA_FIELDS``), so it knows what it cor
 residual *is* the scripted grasp, bit for bit.
 
 :class:`Residual` holds the rule (used by the benchmark on raw observations);
-:class:`ResidualVecEnv` applies it to an SB3 ``VecEnv`` for training.
+:class:`ResidualVecEnv` applies it to an SB3 ``VecEnv`` for training. Both accept either
+observation mode: of a dict observation (``observation_mode="dict"``) the base and the agent's
+augmented observation read the ``"observation"`` part, and the privileged block passes through
+unchanged (``{"observation": augmented, "privileged": block}``: for an asymmetric critic).
 """
 
 from __future__ import annotations
@@ -85,7 +88,11 @@ class Residual:
         self, obs: np.ndarray, state: dict[str, np.ndarray] | None, starts: np.ndarray
     ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Runs the base on observations (N, obs_len) (``starts``: envs whose episode began) and
-        returns the agent's observations (N, obs_len + 7) and the new state."""
+        returns the agent's observations (N, obs_len + 7) and the new state (of dict
+        observations: the agent's under ``"observation"``, the privileged block as it came)."""
+        if isinstance(obs, dict):
+            aug, state = self.observe(obs["observation"], state, starts)
+            return {"observation": aug, "privileged": np.asarray(obs["privileged"], np.float32)}, state
         base_action, state = self.base.predict(obs, state, starts)
         state["base_action"] = base_action
         if "residual" not in state:
@@ -119,8 +126,12 @@ class Residual:
         return np.clip(state["base_action"] + self.scale * r, -1.0, 1.0).astype(np.float32)
 
     @staticmethod
-    def observation_space(space: spaces.Box) -> spaces.Box:
-        """The agent's observation space, given the env's."""
+    def observation_space(space: spaces.Space) -> spaces.Space:
+        """The agent's observation space, given the env's (a Box, or a Dict of two in dict mode)."""
+        if isinstance(space, spaces.Dict):
+            inner = Residual.observation_space(space["observation"])
+            return spaces.Dict({"observation": inner, "privileged": space["privileged"]})
+        assert isinstance(space, spaces.Box)
         low, high = _extra_bounds()
         return spaces.Box(np.concatenate([space.low, low]), np.concatenate([space.high, high]), dtype=np.float32)
 
@@ -195,11 +206,18 @@ class ResidualVecEnv(VecEnvWrapper):
         done = np.flatnonzero(dones)
         if len(done):
             # The base's view of each final observation, from a copy of the finished envs' state.
-            last = np.stack([infos[i]["terminal_observation"] for i in done])
+            finals = [infos[i]["terminal_observation"] for i in done]
+            last = (
+                {k: np.stack([f[k] for f in finals]) for k in finals[0]}
+                if isinstance(finals[0], dict)
+                else np.stack(finals)
+            )
             aug_last, _ = self.residual.observe(
                 last, {k: v[done].copy() for k, v in self._state.items()}, np.zeros(len(done), bool)
             )
             for row, i in enumerate(done):
-                infos[i]["terminal_observation"] = aug_last[row]
+                infos[i]["terminal_observation"] = (
+                    {k: v[row] for k, v in aug_last.items()} if isinstance(aug_last, dict) else aug_last[row]
+                )
         aug, self._state = self.residual.observe(obs, self._state, dones)
         return aug, rewards, dones, infos

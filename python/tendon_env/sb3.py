@@ -43,8 +43,13 @@ class TendonVecEnv(VecEnv):
         """Name → slice of each observation field."""
         return self.venv.observation_layout
 
+    @property
+    def privileged_layout(self) -> dict[str, slice]:
+        """Name → slice of each field of the privileged block (``observation_mode="dict"``)."""
+        return self.venv.privileged_layout
+
     # --- the VecEnv protocol ------------------------------------------------------------------
-    def reset(self) -> np.ndarray:
+    def reset(self) -> Any:
         obs, _ = self.venv.reset(seed=list(self._seeds), options=[dict(o) for o in self._options])
         self.reset_infos = [self.venv.reset_info(i) for i in range(self.num_envs)]
         self._reset_seeds()

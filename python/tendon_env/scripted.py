@@ -6,8 +6,10 @@ of endpoint control ("x_d is set to x as soon as a stiff contact with friction i
 IV).
 
 ``ScriptedPinch(env).predict(obs, state, episode_start)`` follows stable-baselines3's policy API,
-so it runs on single envs, vector envs and SB3 VecEnvs alike. It reads the observation by name
-(the env's ``observation_layout``) and turns SI targets into actions with the task's own map.
+so it runs on single envs, vector envs and SB3 VecEnvs alike, in either observation mode (of a
+dict observation it reads the ``"observation"`` part only: the deployable one). It reads the
+observation by name (the env's ``observation_layout``) and turns SI targets into actions with the
+task's own map.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .observation import observation_part
 
 
 def task_spec(env: Any, sim_params: dict[str, Any] | None = None) -> Any:
@@ -128,12 +131,13 @@ class ScriptedPinch:
 
     def predict(
         self,
-        obs: np.ndarray,
+        obs: Any,
         state: dict[str, np.ndarray] | None = None,
         episode_start: np.ndarray | None = None,
         deterministic: bool = True,
     ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """Actions for a batch (N, obs_len) or a single observation (obs_len,)."""
+        """Actions for a batch (N, obs_len) or a single observation (obs_len,), or their dicts."""
+        obs = observation_part(obs)
         single = np.ndim(obs) == 1
         o = np.atleast_2d(np.asarray(obs, dtype=np.float64))
         n, L = len(o), self.layout

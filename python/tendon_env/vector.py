@@ -35,8 +35,9 @@ from gymnasium.vector.utils import batch_space
 from . import _core
 from ._convert import plain
 from ._validation import check_choice
-from .envs.pinch import action_space_of, spaces_of
+from .envs.pinch import action_space_of
 from .errors import ConfigError
+from .observation import ObservationView, wants_privileged
 
 ENV_ID = "tendon_env/Pinch-v1"
 _DTYPES = {"float": np.float64, "bool": np.bool_, "int": np.int64}
@@ -79,10 +80,13 @@ class PinchVectorEnv(VectorEnv):
         autoreset_mode: ``"next_step"`` or ``"same_step"`` (or a ``gymnasium.vector.AutoresetMode``).
         max_episode_steps: truncation length (default: the task's ``max_episode_steps``).
         render_mode: ``"rgb_array"`` to render the first ``render_num_envs`` envs.
+        observation_mode: ``"flat"`` (a Box) or ``"dict"`` (``{"observation", "privileged"}``,
+            see ``tendon_env.observation``; ``final_obs`` entries are such dicts too).
         **kwargs: every keyword argument of :class:`tendon_env.PinchEnv`.
 
     Attributes:
         observation_layout: name → slice of each field of one env's observation.
+        privileged_layout: name → slice of each field of the privileged block.
         config: the full task configuration (defaults filled in).
     """
 
@@ -98,6 +102,7 @@ class PinchVectorEnv(VectorEnv):
         render_width: int = 256,
         render_height: int = 256,
         render_num_envs: int = 1,
+        observation_mode: str = "flat",
         **task_kwargs: Any,
     ) -> None:
         mode = _MODES.get(autoreset_mode, autoreset_mode)
@@ -112,6 +117,7 @@ class PinchVectorEnv(VectorEnv):
             plain(sim_params),
             render_width,
             render_height,
+            wants_privileged(observation_mode),
         )
         n = self._venv.num_envs
         if not 1 <= render_num_envs <= n:
@@ -123,8 +129,11 @@ class PinchVectorEnv(VectorEnv):
         self.render_mode = render_mode
         spec = self._venv.spec()
         self.config: dict[str, Any] = spec.config()
-        self.observation_layout: dict[str, slice]
-        self.observation_layout, self.single_observation_space = spaces_of(spec.observation_fields())
+        self._view = view = ObservationView(spec, observation_mode)
+        self.observation_mode = observation_mode
+        self.observation_layout: dict[str, slice] = view.observation_layout
+        self.privileged_layout: dict[str, slice] = view.privileged_layout
+        self.single_observation_space = view.space
         self.single_action_space = action_space_of(spec)
         self.observation_space = batch_space(self.single_observation_space, n)
         self.action_space = batch_space(self.single_action_space, n)
@@ -134,7 +143,7 @@ class PinchVectorEnv(VectorEnv):
             "render_fps": round(1.0 / spec.dt_s),
         }
         self._info_fields = list(spec.info_fields())
-        d, k = self.single_observation_space.shape[0], len(self._info_fields)
+        d, k = view.width, len(self._info_fields)
         self._obs = np.zeros((n, d), np.float32)
         self._final = np.zeros((n, d), np.float32)
         self._rewards = np.zeros(n)
@@ -171,9 +180,7 @@ class PinchVectorEnv(VectorEnv):
         return list(self._info_fields)
 
     # --- resets -------------------------------------------------------------------------------
-    def reset(
-        self, *, seed: int | list[int | None] | None = None, options: Any = None
-    ) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(self, *, seed: int | list[int | None] | None = None, options: Any = None) -> tuple[Any, dict[str, Any]]:
         """Resets every env: env i with ``seed + i`` (or ``seed[i]``) and its options (one mapping
         for all, a list of N, or a mapping of arrays with a leading axis of N)."""
         n = self.num_envs
@@ -187,11 +194,11 @@ class PinchVectorEnv(VectorEnv):
         infos: dict[str, Any] = {}
         for i in range(n):
             infos = self._add_info(infos, self._venv.reset_info(i), i)
-        return self._obs.copy(), infos
+        return self._view.split(self._obs), infos
 
     def reset_env(
         self, i: int, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[np.ndarray, dict[str, Any]]:
+    ) -> tuple[Any, dict[str, Any]]:
         """Resets env ``i`` alone to the episode of ``seed`` (None: the next of its stream), e.g.
         to schedule a fixed list of episodes over the envs; returns its observation and info."""
         if seed is None and not self._seeded:
@@ -199,14 +206,14 @@ class PinchVectorEnv(VectorEnv):
         row = np.zeros(self._obs.shape[1], np.float32)
         self._venv.reset_env(i, seed, plain(options), row)
         self._obs[i] = row
-        return row.copy(), self._venv.reset_info(i)
+        return self._view.split(row), self._venv.reset_info(i)
 
     def reset_info(self, i: int) -> dict[str, Any]:
         """What env ``i``'s last reset reported (its rest state and drawn episode), as one dict."""
         return self._venv.reset_info(i)
 
     # --- steps --------------------------------------------------------------------------------
-    def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+    def step(self, actions: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         n = self.num_envs
         errors = self._venv.step(
             actions,
@@ -219,7 +226,7 @@ class PinchVectorEnv(VectorEnv):
             self._reset,
             self._final,
         )
-        obs = self._obs.copy()
+        obs = self._view.split(self._obs)
         infos: dict[str, Any] = {}
         stepped, reset = self._stepped, self._reset
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
@@ -244,7 +251,9 @@ class PinchVectorEnv(VectorEnv):
             for i in np.flatnonzero(reset):
                 i = int(i)
                 final_info = {name: _PY[kind](self._infos[i, k]) for k, (name, kind) in enumerate(self._info_fields)}
-                infos = self._add_info(infos, {"final_obs": self._final[i].copy(), "final_info": final_info}, i)
+                infos = self._add_info(
+                    infos, {"final_obs": self._view.split(self._final[i]), "final_info": final_info}, i
+                )
                 infos = self._add_info(infos, self._venv.reset_info(i), i)
         return obs, self._rewards.copy(), self._terminated.copy(), self._truncated.copy(), infos
 

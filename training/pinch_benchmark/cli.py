@@ -35,6 +35,7 @@ from pathlib import Path
 
 from tendon_env.envs.pinch import TIERS
 
+from .ceiling import GROUPS, Job, ablation_jobs, ceiling_jobs, ceiling_rows, without
 from .distributed import run_on_ray
 from .media import animation, plots
 from .policies import Policy
@@ -57,6 +58,19 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--no-random", action="store_true", help="leave out the random policy (the floor)")
     p.add_argument(
         "--no-media", action="store_true", help="write only benchmark.md and episodes.csv (no plots, no GIFs)"
+    )
+    p.add_argument(
+        "--ceiling-episodes",
+        type=int,
+        default=100,
+        help="episodes per tier of the ceiling's privileged candidates (the first of --episodes' seeds; "
+        "default 100; 0: no ceiling)",
+    )
+    p.add_argument(
+        "--ablation-episodes",
+        type=int,
+        default=0,
+        help="episodes per policy of `hard` with each condition group off (default 0: no ablation)",
     )
     p.add_argument(
         "--ray",
@@ -86,34 +100,45 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         p.error("--n-envs must be at least 1")
     if a.shard_size < 1:
         p.error("--shard-size must be at least 1")
+    for flag in ("ceiling_episodes", "ablation_episodes"):
+        if getattr(a, flag) < 0:
+            p.error(f"--{flag.replace('_', '-')} must be at least 0")
     return a
 
 
-def run(a: argparse.Namespace, policies: list[Policy], tiers: list[str], seeds: list[int]) -> Results:
-    """Every policy's episodes on every tier, here or on Ray (``--ray``), with a progress bar and
-    the throughput on stderr."""
+def run(a: argparse.Namespace, jobs: list[Job]) -> Results:
+    """Every job's episodes (label → policy name → episodes, in the jobs' order), here or on Ray
+    (``--ray``), with a progress bar and the throughput on stderr."""
     from tqdm import tqdm
 
-    results: Results = {t: {} for t in tiers}
-    total = len(tiers) * len(policies) * a.episodes
+    total = sum(len(j.seeds) for j in jobs)
     t0 = time.perf_counter()
     with tqdm(total=total, desc="episodes") as bar:
         if a.ray is not None:
-            results = run_on_ray(a.ray or None, policies, tiers, seeds, a.n_envs, a.shard_size, bar)
+            results = run_on_ray(a.ray or None, jobs, a.n_envs, a.shard_size, bar)
         else:
-            for tier in tiers:
-                for pol in policies:
-                    results[tier][pol.name] = run_policy(pol, seeds, a.n_envs, bar, tier)
+            results: Results = {}
+            for j in jobs:
+                eps = run_policy(j.policy, j.seeds, a.n_envs, bar, j.tier, overrides=j.overrides)
+                results.setdefault(j.label, {})[j.policy.name] = eps
     wall = time.perf_counter() - t0
     print(f"{total} episodes in {wall:.1f} s ({total / wall:.2f} episodes/s)", file=sys.stderr)
     return results
+
+
+def split(done: Results, labels: list[str], names: list[str]) -> Results:
+    """The episodes of ``names`` under ``labels`` (those that ran)."""
+    return {t: {n: done[t][n] for n in names if n in done.get(t, {})} for t in labels}
 
 
 def command_line(a: argparse.Namespace, tiers: list[str]) -> str:
     """The command the report names: the policies, episodes, seed and (when given) tiers."""
     tier_flags = "" if a.tier is None else " " + " ".join(f"--tier {t}" for t in tiers)
     policies = " ".join("--policy " + s for s in a.policy)
-    return f"python training/benchmark.py {policies} --episodes {a.episodes} --seed {a.seed}{tier_flags}"
+    extra = f" --ceiling-episodes {a.ceiling_episodes}" + (
+        f" --ablation-episodes {a.ablation_episodes}" if a.ablation_episodes else ""
+    )
+    return f"python training/benchmark.py {policies} --episodes {a.episodes} --seed {a.seed}{tier_flags}{extra}"
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -126,14 +151,38 @@ def main(argv: list[str] | None = None) -> None:
     policies = [Policy(s) for s in specs]
     tiers = [t for t in TIERS if t in (a.tier or TIERS)]
     seeds = list(range(a.seed, a.seed + a.episodes))
-    results = run(a, policies, tiers, seeds)
+    jobs = [Job(t, t, p, seeds) for t in tiers for p in policies]
+    cseeds = seeds[: a.ceiling_episodes]
+    jobs += ceiling_jobs(policies, tiers, cseeds) if cseeds else []
+    jobs += ablation_jobs(policies, seeds[: a.ablation_episodes]) if a.ablation_episodes else []
+    done = run(a, jobs)
+    names = [pol.name for pol in policies]
+    results = split(done, tiers, names)
+    labels = [without(g) for g in GROUPS] if a.ablation_episodes else []
+    privileged = {t: {n: e for n, e in done[t].items() if n not in names} for t in (tiers if cseeds else []) + labels}
     rows = {tier: {name: metrics(eps) for name, eps in res.items()} for tier, res in results.items()}
-    (a.out / "episodes.csv").write_text(episodes_csv(results))
+    ablation = split(done, labels, names)
+    (a.out / "episodes.csv").write_text(episodes_csv({t: {**results[t], **privileged.get(t, {})} for t in tiers}))
+    if labels:
+        (a.out / "ablation.csv").write_text(episodes_csv({t: {**ablation[t], **privileged[t]} for t in labels}))
     if not a.no_media:
         plots(results, a.out)
         for tier in tiers:
             animation(policies, tier, seeds[0], a.out)
-    names = [pol.name for pol in policies]
-    report = markdown(rows, tiers, command_line(a, tiers), a.episodes, seeds, names, media=not a.no_media)
+    ceiling = ceiling_rows({**results, **ablation}, privileged, policies)
+    privileged_rows = {t: {n: metrics(e) for n, e in res.items()} for t, res in privileged.items()}
+    report = markdown(
+        rows,
+        tiers,
+        command_line(a, tiers),
+        a.episodes,
+        seeds,
+        names,
+        media=not a.no_media,
+        ceiling=(ceiling, privileged_rows, len(cseeds)),
+        ablation=({t: {n: metrics(e) for n, e in ablation[t].items()} for t in labels}, a.ablation_episodes)
+        if labels
+        else None,
+    )
     (a.out / "benchmark.md").write_text(report)
     print(report)

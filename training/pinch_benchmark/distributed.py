@@ -7,13 +7,17 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+from .ceiling import Job
 from .policies import Policy
 from .runner import Episode, NoProgress, Results, run_policy
 
 
 def pack(spec: str) -> dict[str, bytes] | None:
     """The files a policy loads from (a Ray task on another node cannot read ours), or None."""
-    if spec in ("scripted", "random"):
+    from .policies import PRIVILEGED
+
+    spec = spec.removeprefix(PRIVILEGED)  # a privileged policy loads its inner policy's files
+    if spec in ("scripted", "random", "oracle"):
         return None
     from tendon_env import rllib
 
@@ -27,7 +31,12 @@ def pack(spec: str) -> dict[str, bytes] | None:
 
 
 def run_shard(
-    spec: str, files: dict[str, bytes] | None, seeds: list[int], n_envs: int, tier: str
+    spec: str,
+    files: dict[str, bytes] | None,
+    seeds: list[int],
+    n_envs: int,
+    tier: str,
+    overrides: dict[str, Any] | None = None,
 ) -> list[dict[str, Any]]:
     """One Ray task: ``run_policy`` on a shard of the seeds of one tier, with the policy unpacked
     from ``files``; returns the episodes as dicts."""
@@ -45,20 +54,14 @@ def run_shard(
                 (root / rel).write_bytes(data)
         policy = Policy(spec, root)
         # One simulation thread: the task has one CPU (episodes do not depend on the thread count).
-        return [asdict(e) for e in run_policy(policy, seeds, n_envs, NoProgress(), tier, num_threads=1)]
+        eps = run_policy(policy, seeds, n_envs, NoProgress(), tier, num_threads=1, overrides=overrides)
+        return [asdict(e) for e in eps]
 
 
-def run_on_ray(
-    address: str | None,
-    policies: list[Policy],
-    tiers: list[str],
-    seeds: list[int],
-    n_envs: int,
-    shard_size: int,
-    bar: Any,
-) -> Results:
-    """Every (tier, policy) pair's seeds in shards of ``shard_size``, one Ray task each (retried
-    by Ray if its worker dies); the same episodes as the local run, whatever the shards."""
+def run_on_ray(address: str | None, jobs: list[Job], n_envs: int, shard_size: int, bar: Any) -> Results:
+    """Every job's seeds in shards of ``shard_size``, one Ray task each (retried by Ray if its
+    worker dies); the same episodes as the local run, whatever the shards (label → policy name →
+    episodes, in the jobs' order)."""
     from ray_cluster import connect
 
     ray = connect(address)
@@ -67,20 +70,22 @@ def run_on_ray(
     ray.cloudpickle.register_pickle_by_value(sys.modules[__package__])
     task = ray.remote(num_cpus=1, max_retries=3)(run_shard)
     pending: dict[Any, tuple[str, str]] = {}
-    for tier in tiers:
-        for pol in policies:
-            files = ray.put(pack(pol.spec))
-            for k in range(0, len(seeds), shard_size):
-                shard = seeds[k : k + shard_size]
-                pending[task.remote(pol.spec, files, shard, n_envs, tier)] = (tier, pol.name)
-    collected: dict[tuple[str, str], list[Episode]] = {key: [] for key in pending.values()}
+    files: dict[str, Any] = {}
+    for j in jobs:
+        if j.policy.spec not in files:
+            files[j.policy.spec] = ray.put(pack(j.policy.spec))
+        for k in range(0, len(j.seeds), shard_size):
+            shard = j.seeds[k : k + shard_size]
+            ref = task.remote(j.policy.spec, files[j.policy.spec], shard, n_envs, j.tier, j.overrides)
+            pending[ref] = (j.label, j.policy.name)
+    collected: dict[tuple[str, str], list[Episode]] = {(j.label, j.policy.name): [] for j in jobs}
     while pending:
         done, _ = ray.wait(list(pending), num_returns=1)
         for ref in done:
             eps = [Episode(**d) for d in ray.get(ref)]
             collected[pending.pop(ref)].extend(eps)
             bar.update(len(eps))
-    return {
-        tier: {pol.name: sorted(collected[(tier, pol.name)], key=lambda e: e.seed) for pol in policies}
-        for tier in tiers
-    }
+    results: Results = {}
+    for (label, name), eps in collected.items():
+        results.setdefault(label, {})[name] = sorted(eps, key=lambda e: e.seed)
+    return results

@@ -8,21 +8,39 @@ from typing import Any
 import numpy as np
 
 import tendon_env
+from tendon_env.observation import true_observation
 from tendon_env.scripted import ScriptedPinch
+
+#: The privileged policies' prefix: ``privileged:SPEC`` is policy SPEC fed the true observation.
+PRIVILEGED = "privileged:"
 
 
 class Policy:
     """A named policy acting on raw Pinch-v1 observations of N envs.
 
-    ``spec`` is ``scripted``, ``random``, an SB3 training output (``train.py --out`` or its
+    ``spec`` is ``scripted``, ``random``, ``oracle`` (:class:`tendon_env.oracle.PrivilegedPinch`),
+    ``privileged:SPEC`` (policy SPEC fed the privileged block's true observation instead of its
+    sensed one: a teacher, not deployable), an SB3 training output (``train.py --out`` or its
     ``best/``) or an RLlib export (``train_rllib.py``'s ``best/`` or ``policy/``). The name in the
-    report comes from ``spec``; the files are read from ``root`` (default ``spec``: a Ray task
-    passes the copy it unpacked)."""
+    report comes from ``spec`` (privileged policies' names start with ``oracle:``); the files are
+    read from ``root`` (default ``spec``: a Ray task passes the copy it unpacked).
+    ``observation_mode`` is the env's mode the policy needs."""
 
     def __init__(self, spec: str, root: Path | None = None) -> None:
         self.spec = spec
+        self.observation_mode = "flat"
         self._scripted, self._model, self._norm, self._random = None, None, None, False
         self._residual: Any = None  # tendon_env.residual.Residual of a residual policy
+        self._inner: Policy | None = None  # the policy a privileged one feeds the true observation
+        if spec == "oracle":
+            from tendon_env.oracle import PrivilegedPinch
+
+            self.name, self._scripted, self.observation_mode = "oracle:PrivilegedPinch", PrivilegedPinch(), "dict"
+            return
+        if spec.startswith(PRIVILEGED):
+            self._inner = Policy(spec[len(PRIVILEGED) :], root)
+            self.name, self.observation_mode = f"oracle:{self._inner.name} (true observation)", "dict"
+            return
         if spec == "scripted":
             self.name, self._scripted = "scripted", ScriptedPinch()
             return
@@ -66,8 +84,15 @@ class Policy:
             algo = f"{algo}+scripted"
         self.name = f"{algo}:{name}"
 
-    def act(self, obs: np.ndarray, state: Any, starts: np.ndarray, seeds: np.ndarray) -> tuple[np.ndarray, Any]:
+    @property
+    def learned(self) -> bool:
+        """Whether this is a trained network (not the scripted, random or a privileged policy)."""
+        return self._model is not None and self._inner is None
+
+    def act(self, obs: Any, state: Any, starts: np.ndarray, seeds: np.ndarray) -> tuple[np.ndarray, Any]:
         """Actions for N envs; ``starts`` marks envs whose episode (of seed ``seeds[i]``) began."""
+        if self._inner is not None:  # the true observation: the privileged block's first part
+            return self._inner.act(true_observation(obs), state, starts, seeds)
         if self._scripted is not None:
             return self._scripted.predict(obs, state, starts)
         if self._random:

@@ -10,8 +10,12 @@ from typing import Any
 import tendon_env
 from tendon_env.envs.pinch import TIER_IDS, TIERS, tier_overrides
 
+from .ceiling import ABLATED, CEILING
 from .runner import Results
 from .stats import Rows, force_rms, separating_pairs, time_to_stable
+
+#: Per task label: the ceiling's metrics and which candidate it is (``ceiling.ceiling_rows``).
+Ceiling = dict[str, tuple[dict[str, float], str]]
 
 
 def _fmt(v: Any) -> str:
@@ -87,16 +91,49 @@ def table(rows: dict[str, dict[str, float]]) -> list[str]:
     ]
 
 
-def summary(rows: Rows) -> list[str]:
-    """Success by tier (rows) and policy (columns), with the 95 % Wilson intervals."""
-    names = list(next(iter(rows.values())))
+def _cell(m: dict[str, float]) -> str:
+    return f"{m['success']:.3f} ({m['ci_lo']:.3f}–{m['ci_hi']:.3f})"
+
+
+def summary(rows: Rows, ceiling: Ceiling | None = None) -> list[str]:
+    """Success by tier (rows) and policy (columns), with the 95 % Wilson intervals; with
+    ``ceiling``, its column last."""
+    names = list(next(iter(rows.values()))) + ([CEILING] if ceiling else [])
     lines = ["| tier | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
     for tier, res in rows.items():
-        lines.append(
-            f"| `{tier}` | "
-            + " | ".join(f"{m['success']:.3f} ({m['ci_lo']:.3f}–{m['ci_hi']:.3f})" for m in res.values())
-            + " |"
-        )
+        cells = [_cell(m) for m in res.values()] + ([_cell(ceiling[tier][0])] if ceiling else [])
+        lines.append(f"| `{tier}` | " + " | ".join(cells) + " |")
+    return lines
+
+
+def ceiling_notes(ceiling: Ceiling, tiers: list[str], episodes: int) -> list[str]:
+    """What the ceiling column is, and which candidate it is on each tier."""
+    return [
+        f"`{CEILING}`: the better (point estimate) of the privileged candidates on the first {episodes} "
+        "seeds of each tier — the hand-written oracle `oracle:PrivilegedPinch` "
+        "(`tendon_env.oracle`: the scripted grasp on the true state, the drawn episode and what acts "
+        "next) and each learned policy fed the true observation. They read the privileged block "
+        '(`observation_mode="dict"`), so they bound what the task allows; no deployed policy can run them. '
+        "On each tier it is:",
+        "",
+        *(f"- `{t}`: {ceiling[t][1]}" for t in tiers),
+    ]
+
+
+def ablation_table(rows: Rows, ceiling: Ceiling, ablation: Rows, episodes: int) -> list[str]:
+    """``hard`` and ``hard`` with each condition group off: success of each grasp and the ceiling."""
+    names = [n for n in next(iter(ablation.values()))]
+    head = [f"## What each condition costs on `{ABLATED}`", ""]
+    head.append(
+        f"`{ABLATED}` with one condition group switched off (its fields at their defaults; the groups are "
+        f"the tiers `hard` combines), on the first {episodes} seeds; the `{ABLATED}` row is the one above. "
+        "The gap between a row and the `hard` row is what that group costs each grasp."
+    )
+    lines = [*head, "", "| task | " + " | ".join([*names, CEILING]) + " |", "|---|" + "---|" * (len(names) + 1)]
+    tasks = ([ABLATED] if ABLATED in rows else []) + list(ablation)
+    for t in tasks:
+        res = rows[t] if t == ABLATED else ablation[t]
+        lines.append(f"| `{t}` | " + " | ".join([_cell(res[n]) for n in names] + [_cell(ceiling[t][0])]) + " |")
     return lines
 
 
@@ -132,10 +169,20 @@ def success_rule(tiers: list[str]) -> str:
 
 
 def markdown(
-    rows: Rows, tiers: list[str], command: str, episodes: int, seeds: list[int], policy_names: list[str], media: bool
+    rows: Rows,
+    tiers: list[str],
+    command: str,
+    episodes: int,
+    seeds: list[int],
+    policy_names: list[str],
+    media: bool,
+    ceiling: tuple[Ceiling, Rows, int] | None = None,
+    ablation: tuple[Rows, int] | None = None,
 ) -> str:
-    """``benchmark.md``: how it was made, success by tier and the tiers that separate two grasps,
-    then one table per tier; ``media`` links the plots and GIFs."""
+    """``benchmark.md``: how it was made, success by tier (with the ceiling) and the tiers that
+    separate two grasps, the ``hard`` ablation, then one table per tier (the ceiling's candidates
+    below the compared policies); ``media`` links the plots and GIFs."""
+    best, privileged, ceiling_episodes = ceiling if ceiling and ceiling[2] else ({}, {}, 0)
     lines = [
         "# Pinch-v1 benchmark: graded tiers",
         "",
@@ -148,8 +195,9 @@ def markdown(
         "",
         "## Success by tier (95 % Wilson interval)",
         "",
-        *summary(rows),
+        *summary(rows, {t: best[t] for t in tiers} if best else None),
         "",
+        *(ceiling_notes(best, tiers, ceiling_episodes) + [""] if best else []),
         "Tiers that separate two grasps (disjoint 95 % intervals):",
         "",
         *separations(rows),
@@ -162,8 +210,17 @@ def markdown(
             "![traces](traces.png)",
             "",
         ]
+    if ablation:
+        lines += [*ablation_table(rows, best, *ablation), ""]
     for tier in tiers:
-        lines += [f"## `{tier}` — {TIERS[tier]} (`{TIER_IDS[tier]}`)", "", *table(rows[tier]), ""]
+        lines += [
+            f"## `{tier}` — {TIERS[tier]} (`{TIER_IDS[tier]}`)",
+            "",
+            *table({**rows[tier], **privileged.get(tier, {})}),
+            "",
+        ]
+        if privileged.get(tier):
+            lines += [f"Rows `oracle:…`: privileged, on the first {ceiling_episodes} seeds.", ""]
         if media:
             lines += [
                 f"![one episode per policy, {tier}, seed {seeds[0]}: {', '.join(policy_names)}](pinch_{tier}.gif)",

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 import tendon_env
+from tendon_env.observation import observation_part
 
 if TYPE_CHECKING:
     from .policies import Policy
@@ -71,27 +72,57 @@ class NoProgress:
         pass
 
 
+class Batch:
+    """The policy's input rows of either observation mode (a Box's array, or a dict of arrays)."""
+
+    def __init__(self, space: Any, batch: int) -> None:
+        shapes = {k: s.shape for k, s in space.items()} if hasattr(space, "spaces") else {"": space.shape}
+        self.rows = {k: np.zeros((batch, *shape), np.float32) for k, shape in shapes.items()}
+
+    def obs(self) -> Any:
+        return self.rows[""] if "" in self.rows else self.rows
+
+    def set(self, where: Any, value: Any) -> None:
+        for k, rows in self.rows.items():
+            rows[where] = value if k == "" else value[k]
+
+
 def run_policy(
-    policy: Policy, seeds: list[int], n_envs: int, progress: Any, tier: str = "default", num_threads: int = 0
+    policy: Policy,
+    seeds: list[int],
+    n_envs: int,
+    progress: Any,
+    tier: str = "default",
+    num_threads: int = 0,
+    overrides: dict[str, Any] | None = None,
 ) -> list[Episode]:
-    """Runs every seed once on a native vector env of the tier (``num_threads`` rayon threads,
-    0 = all cores); returns per-episode traces. The policy always acts on a batch of ``n_envs``
-    rows (padded when fewer seeds than envs): a network's floating-point sums depend on the
-    batch size, so a shard of a Ray run gives the same episodes as the local run."""
+    """Runs every seed once on a native vector env of the tier (with ``overrides`` of its
+    fields; ``num_threads`` rayon threads, 0 = all cores) in the policy's observation mode;
+    returns per-episode traces. The policy always acts on a batch of ``n_envs`` rows (padded
+    when fewer seeds than envs): a network's floating-point sums depend on the batch size, so a
+    shard of a Ray run gives the same episodes as the local run."""
     batch = n_envs
     n_envs = max(1, min(n_envs, len(seeds)))  # every env slot runs an episode
-    env = tendon_env.make_vec(num_envs=n_envs, autoreset_mode="same_step", num_threads=num_threads, tier=tier)
+    env = tendon_env.make_vec(
+        num_envs=n_envs,
+        autoreset_mode="same_step",
+        num_threads=num_threads,
+        observation_mode=policy.observation_mode,
+        tier=tier,
+        **(overrides or {}),
+    )
     dt_s = float(env.task_spec.dt_s)
     todo = list(seeds)
     episodes: list[Episode] = []
     current: list[Episode | None] = [None] * n_envs
-    obs = np.zeros((batch, *env.single_observation_space.shape), np.float32)
+    rows = Batch(env.single_observation_space, batch)
     tip_z = env.observation_layout["tip_position"].start + 2
     running = np.zeros(batch, np.int64)
 
     def start(i: int) -> None:
         seed = todo.pop(0)
-        obs[i], info = env.reset_env(i, seed)  # the episode of `seed`
+        first, info = env.reset_env(i, seed)  # the episode of `seed`
+        rows.set(i, first)
         current[i] = Episode(tier, seed, drawn_conditions(info), dt_s=dt_s)
         running[i] = seed
 
@@ -102,9 +133,11 @@ def run_policy(
             active[i] = True
     state, starts = None, active.copy()
     while active.any():
-        action, state = policy.act(obs, state, starts, running)
+        action, state = policy.act(rows.obs(), state, starts, running)
         action = np.where(active[:, None], action, 0.0).astype(np.float32)[:n_envs]
-        obs[:n_envs], _, term, trunc, info = env.step(action)
+        new, _, term, trunc, info = env.step(action)
+        rows.set(slice(0, n_envs), new)
+        obs = observation_part(rows.obs())
         starts = np.zeros(batch, bool)
         done = term | trunc
         for i in np.flatnonzero(active):
@@ -112,7 +145,7 @@ def run_policy(
             src = info["final_info"] if done[i] else info
             ep.force.append(float(src["grip_force_n"][i]))
             ep.target.append(float(src["target_force_n"][i]))
-            ep.tip_z.append(float((info["final_obs"][i] if done[i] else obs[i])[tip_z]))
+            ep.tip_z.append(float((observation_part(info["final_obs"][i]) if done[i] else obs[i])[tip_z]))
             ep.ok.append(bool(src["in_band"][i]))
             ep.since_withdraw_s.append(float(src["time_since_withdraw_s"][i]))
             ep.peak_tendon_force_n = max(ep.peak_tendon_force_n, float(src["peak_tendon_force_n"][i]))

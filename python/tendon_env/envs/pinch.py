@@ -19,6 +19,7 @@ from gymnasium import spaces
 from .. import _core
 from .._convert import plain
 from .._validation import check_choice
+from ..observation import ObservationView, spaces_of, wants_privileged
 from .pinch_doc import TIER_IDS, TIERS, observation_table, pinch_doc, tier_table
 
 __all__ = [
@@ -54,15 +55,6 @@ def tier_overrides(tier: str, sim_params: dict[str, Any] | None = None) -> dict[
     return _core.pinch_tier_overrides(tier, None if sim_params is None else plain(sim_params))
 
 
-def spaces_of(fields: list[dict[str, Any]]) -> tuple[dict[str, slice], spaces.Box]:
-    """The observation layout (name → slice) and the float32 observation Box of the Rust
-    layout's fields (``PinchSpec.observation_fields()``)."""
-    layout = {f["name"]: slice(f["start"], f["stop"]) for f in fields}
-    lo = np.concatenate([np.full(f["stop"] - f["start"], f["low"]) for f in fields]).astype(np.float32)
-    hi = np.concatenate([np.full(f["stop"] - f["start"], f["high"]) for f in fields]).astype(np.float32)
-    return layout, spaces.Box(lo, hi, dtype=np.float32)
-
-
 def action_space_of(spec: Any) -> spaces.Box:
     """The float32 action Box of a task spec."""
     return spaces.Box(spec.action_low.astype(np.float32), spec.action_high.astype(np.float32), dtype=np.float32)
@@ -80,19 +72,26 @@ class PinchEnv(gym.Env):
         render_mode: str | None = None,
         render_width: int = 256,
         render_height: int = 256,
+        observation_mode: str = "flat",
         **task_kwargs: Any,
     ) -> None:
         super().__init__()
         if render_mode is not None:
             check_choice("render_mode", render_mode, self.metadata["render_modes"])
         self.render_mode = render_mode
-        self._env = _core.Pinch(plain(task_kwargs), plain(sim_params), render_width, render_height)
+        privileged = wants_privileged(observation_mode)
+        self._env = _core.Pinch(plain(task_kwargs), plain(sim_params), render_width, render_height, privileged)
         spec = self._env.spec()
+        self._view = view = ObservationView(spec, observation_mode)
         #: The full task configuration (every keyword argument, defaults filled in).
         self.config: dict[str, Any] = spec.config()
+        #: ``"flat"`` (a Box) or ``"dict"`` (``{"observation", "privileged"}``; see ``tendon_env.observation``).
+        self.observation_mode = observation_mode
         #: Name → slice of each observation field (from the Rust layout).
-        self.observation_layout: dict[str, slice]
-        self.observation_layout, self.observation_space = spaces_of(spec.observation_fields())
+        self.observation_layout: dict[str, slice] = view.observation_layout
+        #: Name → slice of each field of the privileged block (``observation_mode="dict"``).
+        self.privileged_layout: dict[str, slice] = view.privileged_layout
+        self.observation_space = view.space
         self.action_space = action_space_of(spec)
         self.metadata = {**type(self).metadata, "render_fps": round(1.0 / spec.dt_s)}
 
@@ -115,16 +114,20 @@ class PinchEnv(gym.Env):
         """The Rust task (``tendon_env._core.Pinch``): readouts, episode."""
         return self._env
 
-    def reset(
-        self, *, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
         super().reset(seed=seed)
         if seed is None and not self._env.is_seeded:
             seed = int(self.np_random.integers(2**63))
-        return self._env.reset(seed, plain(options))
+        row, info = self._env.reset(seed, plain(options))
+        return self._observation(row), info
 
-    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        return self._env.step(action)
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        row, reward, terminated, truncated, info = self._env.step(action)
+        return self._observation(row), reward, terminated, truncated, info
+
+    def _observation(self, row: np.ndarray) -> Any:
+        # Rust returns a fresh row: in flat mode it is the observation itself.
+        return row if self._view.mode == "flat" else self._view.split(row)
 
     def readouts(self) -> dict[str, np.ndarray]:
         """The simulation's named readouts after the last reset or step (palm frame, SI)."""

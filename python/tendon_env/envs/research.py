@@ -14,7 +14,7 @@ from gymnasium import spaces
 from .. import _core
 from .._validation import reject_unknown
 from ..errors import ConfigError
-from .pinch import spaces_of
+from ..observation import spaces_of
 
 
 class _ResearchEnv(gym.Env):

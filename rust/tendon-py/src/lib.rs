@@ -39,6 +39,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::step_fields, m)?)?;
     m.add_function(wrap_pyfunction!(spec::pinch_tiers, m)?)?;
     m.add_function(wrap_pyfunction!(spec::pinch_tier_overrides, m)?)?;
+    m.add_function(wrap_pyfunction!(spec::pinch_without_overrides, m)?)?;
+    m.add("PINCH_GROUPS", tendon_task::tiers::GROUPS.to_vec())?;
     m.add_function(wrap_pyfunction!(scene_builds, m)?)?;
     for f in [
         wrap_pyfunction!(control::routing_matrix, m)?,

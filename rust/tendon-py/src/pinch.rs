@@ -33,17 +33,25 @@ type StepResult<'py> = (Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, P
 #[pymethods]
 impl PyPinch {
     #[new]
-    #[pyo3(signature = (config = None, sim_params = None, render_width = 256, render_height = 256))]
+    #[pyo3(signature = (config = None, sim_params = None, render_width = 256, render_height = 256, privileged = false))]
     fn new(
         config: Option<&Bound<'_, PyAny>>,
         sim_params: Option<&Bound<'_, PyAny>>,
         render_width: usize,
         render_height: usize,
+        privileged: bool,
     ) -> PyResult<Self> {
         guard(|| {
             check_render_size(render_width, render_height).py()?;
-            Ok(Self { env: Episodic::new(task_of(config, sim_params)?), render_size: (render_width, render_height) })
+            let task = task_of(config, sim_params)?.with_privileged(privileged);
+            Ok(Self { env: Episodic::new(task), render_size: (render_width, render_height) })
         })
+    }
+
+    /// Whether each observation is followed by the privileged block.
+    #[getter]
+    fn privileged(&self) -> bool {
+        self.env.task.observes_privileged()
     }
 
     /// The task's spec.

@@ -44,6 +44,12 @@ impl PyPinchSpec {
         layout_list(py, self.spec.layout())
     }
 
+    /// The privileged block's fields in order (the true observation's, then the rest): name,
+    /// start, stop, low, high, unit, doc.
+    fn privileged_fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        layout_list(py, self.spec.privileged_layout())
+    }
+
     /// Names and kinds (float, bool, int) of the per-step info entries.
     #[staticmethod]
     fn info_fields() -> Vec<(&'static str, &'static str)> {
@@ -64,6 +70,13 @@ impl PyPinchSpec {
             list.append(d)?;
         }
         Ok(list)
+    }
+
+    /// Whether every episode's sensing is ideal (no noise, no observation latency): the
+    /// observation is then the true one, bit for bit.
+    #[getter]
+    fn ideal_sensing(&self) -> bool {
+        self.spec.config().sensing_is_ideal()
     }
 
     /// Length of an action.
@@ -190,6 +203,20 @@ pub fn pinch_tier_overrides<'py>(
         let full = to_py_value(py, &tendon_task::tiers::tier(name, object).py()?)?;
         let d = PyDict::new(py);
         for (k, _) in tendon_task::tiers::differences(name, object).py()? {
+            d.set_item(&k, full.get_item(&k)?)?;
+        }
+        Ok(d)
+    })
+}
+
+/// The keyword arguments that turn `hard` into `hard` without condition group `group` (one of
+/// `PINCH_GROUPS`: its fields back at their defaults); `tier="hard"` plus these.
+#[pyfunction]
+pub fn pinch_without_overrides<'py>(py: Python<'py>, group: &str) -> PyResult<Bound<'py, PyDict>> {
+    guard(|| {
+        let full = to_py_value(py, &tendon_task::tiers::hard_without(Some(group)).py()?)?;
+        let d = PyDict::new(py);
+        for (k, _) in tendon_task::tiers::without_overrides(group).py()? {
             d.set_item(&k, full.get_item(&k)?)?;
         }
         Ok(d)

@@ -33,7 +33,7 @@ fn options_of(options: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<PinchOptions>>
 #[pymethods]
 impl PyPinchVector {
     #[new]
-    #[pyo3(signature = (num_envs, num_threads = 0, autoreset_mode = "next_step", max_episode_steps = None, config = None, sim_params = None, render_width = 256, render_height = 256))]
+    #[pyo3(signature = (num_envs, num_threads = 0, autoreset_mode = "next_step", max_episode_steps = None, config = None, sim_params = None, render_width = 256, render_height = 256, privileged = false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_envs: usize,
@@ -44,11 +44,12 @@ impl PyPinchVector {
         sim_params: Option<&Bound<'_, PyAny>>,
         render_width: usize,
         render_height: usize,
+        privileged: bool,
     ) -> PyResult<Self> {
         guard(|| {
             let mode: AutoresetMode = autoreset_mode.parse().py()?;
             check_render_size(render_width, render_height).py()?;
-            let task = task_of(config, sim_params)?;
+            let task = task_of(config, sim_params)?.with_privileged(privileged);
             let limit = max_episode_steps.unwrap_or_else(|| task.spec().max_episode_steps());
             let venv = VecEnv::new(task, num_envs, num_threads, mode, limit).py()?;
             Ok(Self { venv, render_size: (render_width, render_height) })
@@ -58,6 +59,12 @@ impl PyPinchVector {
     /// The task's spec (every env shares it).
     fn spec(&self) -> PyResult<PyPinchSpec> {
         Ok(PyPinchSpec { spec: self.venv.task(0).py()?.spec().clone() })
+    }
+
+    /// Whether each row is the observation followed by the privileged block.
+    #[getter]
+    fn privileged(&self) -> PyResult<bool> {
+        Ok(self.venv.task(0).py()?.observes_privileged())
     }
 
     /// Number of envs.

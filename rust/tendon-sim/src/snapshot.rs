@@ -10,8 +10,9 @@ use tendon_core::CoreError;
 /// Name of the format.
 pub const FORMAT: &str = "tendon_env.snapshot";
 /// Version of the format; bump it whenever a saved type changes shape.
-/// 2: object yaw, thumb pad tilt, episode pad pose and plant model error.
-pub const VERSION: u32 = 3;
+/// 2: object yaw, thumb pad tilt, episode pad pose and plant model error. 4: a pinch task's
+/// privileged observation mode.
+pub const VERSION: u32 = 4;
 
 #[derive(Serialize, Deserialize)]
 struct Header {

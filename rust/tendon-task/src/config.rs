@@ -282,6 +282,12 @@ impl PinchConfig {
         })
     }
 
+    /// Whether every episode's sensing is ideal (no noise, no observation latency): the
+    /// observation is then the true one, bit for bit (the privileged block's first part).
+    pub fn sensing_is_ideal(&self) -> bool {
+        self.noise_scale_range[1] == 0.0 && self.obs_latency_steps[1] == 0
+    }
+
     /// Validates every field, naming the first bad one.
     pub fn validate(&self) -> Result<(), CoreError> {
         self.law()?;

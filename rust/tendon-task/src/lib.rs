@@ -23,6 +23,7 @@ pub mod draw;
 pub mod episode;
 pub mod layout;
 pub mod pinch;
+pub mod privileged;
 pub mod research;
 pub mod rules;
 pub mod sensors;

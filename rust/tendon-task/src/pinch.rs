@@ -29,6 +29,7 @@ struct PinchSnapshot {
     episode: PinchEpisode,
     state: State,
     last: Readouts,
+    privileged: bool,
     seeds: Option<ChaCha8Rng>,
 }
 
@@ -40,6 +41,7 @@ struct PinchSnapshotRef<'a> {
     episode: &'a PinchEpisode,
     state: &'a State,
     last: &'a Readouts,
+    privileged: bool,
     seeds: Option<&'a ChaCha8Rng>,
 }
 
@@ -51,6 +53,8 @@ pub struct Pinch {
     episode: PinchEpisode,
     state: State,
     last: Readouts,
+    /// Whether the observation is followed by the privileged block ([`crate::privileged`]).
+    privileged: bool,
 }
 
 impl Pinch {
@@ -67,7 +71,14 @@ impl Pinch {
             target_force_n: spec.config().target_force_range_n[0],
             conditions: EpisodeConditions::default(),
         };
-        let mut task = Self { spec, last: sim.readouts(), sim, episode: episode.clone(), state: State::default() };
+        let mut task = Self {
+            spec,
+            last: sim.readouts(),
+            sim,
+            episode: episode.clone(),
+            state: State::default(),
+            privileged: false,
+        };
         task.reset_to(episode)?;
         Ok(task)
     }
@@ -83,6 +94,7 @@ impl Pinch {
             episode: &self.episode,
             state: &self.state,
             last: &self.last,
+            privileged: self.privileged,
             seeds,
         };
         tendon_sim::snapshot::to_bytes("Pinch", &snap)
@@ -96,7 +108,20 @@ impl Pinch {
         task.episode = s.episode;
         task.state = s.state;
         task.last = s.last;
+        task.privileged = s.privileged;
         Ok((task, s.seeds))
+    }
+
+    /// This task observing the privileged block after its observation (`true`: rows of
+    /// [`PinchSpec::combined_layout`]) or the observation alone (`false`, the default).
+    pub fn with_privileged(mut self, on: bool) -> Self {
+        self.privileged = on;
+        self
+    }
+
+    /// Whether the observation is followed by the privileged block.
+    pub fn observes_privileged(&self) -> bool {
+        self.privileged
     }
 
     /// The spec.
@@ -165,6 +190,33 @@ impl Pinch {
         self.state.sensors.as_ref().map_or(&self.last, Sensors::observed)
     }
 
+    /// Writes the observation's fields from the readouts `r` (sensed or true).
+    fn write_observation(&self, r: &Readouts, s: &mut dyn ObsSink) {
+        let p = self.spec.pad_top_m();
+        for (obs, field) in &OBSERVATION {
+            match obs {
+                Obs::Q => s.field(field, &r.q),
+                Obs::Qdot => s.field(field, &r.qdot),
+                Obs::TendonForces => s.field(field, &r.tendon_forces),
+                Obs::TipPosition => s.field(field, &r.tip_position),
+                Obs::TipVelocity => s.field(field, &r.tip_velocity),
+                Obs::TipForce => s.field(field, &r.tip_force),
+                Obs::ObjectRelPad => s.field(field, &std::array::from_fn::<f64, 3, _>(|k| r.object_position[k] - p[k])),
+                Obs::ObjectVelocity => s.field(field, &r.object_linear_velocity),
+                Obs::ObjectOrientation => s.field(field, &r.object_orientation),
+                Obs::TargetForce => s.field(field, &[self.target_force_n()]),
+                Obs::Support => s.field(field, &[if r.support_enabled { 1.0 } else { 0.0 }]),
+                Obs::PreviousAction => s.field(field, &self.state.prev_action),
+            }
+        }
+    }
+
+    /// Writes the privileged block: the true observation, then [`crate::privileged::PRIVILEGED`].
+    pub fn observe_privileged(&self, s: &mut dyn ObsSink) {
+        self.write_observation(&self.last, s);
+        crate::privileged::write(&self.spec, &self.episode, self.state.steps, &self.last, s);
+    }
+
     /// Applies the disturbances acting over this step; returns the impulse and the pull.
     fn disturb(&mut self) -> (Option<[f64; 3]>, [f64; 3], Result<(), CoreError>) {
         // Disturbances act over the step [t0, t1).
@@ -193,7 +245,11 @@ impl Task for Pinch {
     }
 
     fn layout(&self) -> &Layout {
-        self.spec.layout()
+        if self.privileged {
+            self.spec.combined_layout()
+        } else {
+            self.spec.layout()
+        }
     }
 
     fn check_options(&self, options: &PinchOptions) -> Result<(), CoreError> {
@@ -235,23 +291,9 @@ impl Task for Pinch {
     }
 
     fn observe(&self, s: &mut dyn ObsSink) {
-        let r = self.sensed();
-        let p = self.spec.pad_top_m();
-        for (obs, field) in &OBSERVATION {
-            match obs {
-                Obs::Q => s.field(field, &r.q),
-                Obs::Qdot => s.field(field, &r.qdot),
-                Obs::TendonForces => s.field(field, &r.tendon_forces),
-                Obs::TipPosition => s.field(field, &r.tip_position),
-                Obs::TipVelocity => s.field(field, &r.tip_velocity),
-                Obs::TipForce => s.field(field, &r.tip_force),
-                Obs::ObjectRelPad => s.field(field, &std::array::from_fn::<f64, 3, _>(|k| r.object_position[k] - p[k])),
-                Obs::ObjectVelocity => s.field(field, &r.object_linear_velocity),
-                Obs::ObjectOrientation => s.field(field, &r.object_orientation),
-                Obs::TargetForce => s.field(field, &[self.target_force_n()]),
-                Obs::Support => s.field(field, &[if r.support_enabled { 1.0 } else { 0.0 }]),
-                Obs::PreviousAction => s.field(field, &self.state.prev_action),
-            }
+        self.write_observation(self.sensed(), s);
+        if self.privileged {
+            self.observe_privileged(s);
         }
     }
 }

@@ -119,6 +119,8 @@ pub const REWARD_TERMS: [RewardTerm; 7] = [
 pub struct PinchSpec {
     config: PinchConfig,
     layout: Layout,
+    privileged: Layout,
+    combined: Layout,
     tendons: usize,
     control_dt_s: f64,
     ticks_per_step: usize,
@@ -138,9 +140,21 @@ impl PinchSpec {
             layout.push(*field, obs.len(tendons));
         }
         let t = &params.timing;
+        // The privileged block starts with the true observation, in the observation's layout.
+        let mut privileged = layout.clone();
+        let ahead = crate::privileged::ahead_steps(t.control_dt_s * t.ticks_per_step as f64);
+        for (p, field) in &crate::privileged::PRIVILEGED {
+            privileged.push(*field, p.len(ahead));
+        }
+        let mut combined = layout.clone();
+        for f in privileged.fields() {
+            combined.push(f.field, f.len);
+        }
         Ok(Self {
             config,
             layout,
+            privileged,
+            combined,
             tendons,
             control_dt_s: t.control_dt_s,
             ticks_per_step: t.ticks_per_step,
@@ -158,6 +172,17 @@ impl PinchSpec {
     /// The observation layout.
     pub fn layout(&self) -> &Layout {
         &self.layout
+    }
+
+    /// The privileged block's layout: the true observation (the observation's fields, noise-
+    /// and latency-free), then [`crate::privileged::PRIVILEGED`].
+    pub fn privileged_layout(&self) -> &Layout {
+        &self.privileged
+    }
+
+    /// The observation followed by the privileged block: one row of an env that observes both.
+    pub fn combined_layout(&self) -> &Layout {
+        &self.combined
     }
 
     /// Number of tendons m.

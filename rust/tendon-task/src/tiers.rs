@@ -19,6 +19,9 @@ pub use toml::Table;
 pub const TIERS: [&str; 8] =
     ["nominal", "default", "shapes", "force_tracking", "disturbances", "sensing", "model_error", "hard"];
 
+/// The condition groups that `hard` combines (each a tier of its own), in the order they apply.
+pub const GROUPS: [&str; 5] = ["shapes", "force_tracking", "disturbances", "sensing", "model_error"];
+
 /// What each tier is for (one line, for tables and docs).
 pub fn describe(name: &str) -> &'static str {
     match name {
@@ -95,16 +98,44 @@ pub fn tier(name: &str, object: &ObjectParams) -> Result<PinchConfig, CoreError>
         "disturbances" => disturbances(&mut c),
         "sensing" => sensing(&mut c),
         "model_error" => model_error(&mut c),
-        "hard" => {
-            shapes(&mut c);
-            force_tracking(&mut c);
-            disturbances(&mut c);
-            sensing(&mut c);
-            model_error(&mut c);
-        }
+        "hard" => c = hard_without(None)?,
         _ => return Err(invalid("tier", name, format!("expected one of {}", TIERS.join(", ")))),
     }
     Ok(c)
+}
+
+/// `hard` with one condition group of [`GROUPS`] left out (`None`: `hard` itself): what that
+/// group costs is the difference between the two.
+pub fn hard_without(group: Option<&str>) -> Result<PinchConfig, CoreError> {
+    if let Some(g) = group.filter(|g| !GROUPS.contains(g)) {
+        return Err(invalid("group", g, format!("expected one of {}", GROUPS.join(", "))));
+    }
+    let mut c = PinchConfig::default();
+    for g in GROUPS.into_iter().filter(|g| Some(*g) != group) {
+        match g {
+            "shapes" => shapes(&mut c),
+            "force_tracking" => force_tracking(&mut c),
+            "disturbances" => disturbances(&mut c),
+            "sensing" => sensing(&mut c),
+            _ => model_error(&mut c),
+        }
+    }
+    Ok(c)
+}
+
+/// The keys that turn `hard` into `hard` without `group` (its fields back at their default
+/// values): `tier="hard"` plus these is [`hard_without`].
+pub fn without_overrides(group: &str) -> Result<Vec<(String, toml::Value)>, CoreError> {
+    let hard = to_table("hard", &hard_without(None)?)?;
+    let this = to_table(group, &hard_without(Some(group))?)?;
+    Ok(this.into_iter().filter(|(k, v)| hard.get(k) != Some(v)).collect())
+}
+
+fn to_table(name: &str, c: &PinchConfig) -> Result<toml::Table, CoreError> {
+    match toml::Value::try_from(c) {
+        Ok(toml::Value::Table(t)) => Ok(t),
+        other => Err(invalid("tier", name, format!("does not serialise to a table: {other:?}"))),
+    }
 }
 
 /// A configuration from a table of keys: `tier` (default `"default"`) picks the starting
@@ -126,12 +157,8 @@ pub fn from_table(mut table: toml::Table, object: &ObjectParams) -> Result<Pinch
 /// alphabetical order: the rows of the tier table in the docs, and the keyword arguments
 /// that turn the default task into the tier.
 pub fn differences(name: &str, object: &ObjectParams) -> Result<Vec<(String, toml::Value)>, CoreError> {
-    let to_table = |c: &PinchConfig| match toml::Value::try_from(c) {
-        Ok(toml::Value::Table(t)) => Ok(t),
-        other => Err(invalid("tier", name, format!("does not serialise to a table: {other:?}"))),
-    };
-    let base = to_table(&PinchConfig::default())?;
-    let this = to_table(&tier(name, object)?)?;
+    let base = to_table(name, &PinchConfig::default())?;
+    let this = to_table(name, &tier(name, object)?)?;
     Ok(this.into_iter().filter(|(k, v)| base.get(k) != Some(v)).collect())
 }
 
@@ -148,11 +175,31 @@ mod tests {
         }
         assert!(differences("default", &o).unwrap().is_empty());
         let hard: Vec<String> = differences("hard", &o).unwrap().into_iter().map(|(k, _)| k).collect();
-        for name in ["shapes", "force_tracking", "disturbances", "sensing", "model_error"] {
+        for name in GROUPS {
             for (k, _) in differences(name, &o).unwrap() {
                 assert!(hard.contains(&k), "hard lacks {k} of {name}");
             }
         }
+    }
+
+    #[test]
+    fn hard_without_a_group_is_hard_with_that_groups_fields_at_their_defaults() {
+        let o = ObjectParams::default();
+        let default = to_table("default", &PinchConfig::default()).unwrap();
+        for group in GROUPS {
+            let keys = without_overrides(group).unwrap();
+            let mine: Vec<String> = differences(group, &o).unwrap().into_iter().map(|(k, _)| k).collect();
+            let mut got: Vec<String> = keys.iter().map(|(k, _)| k.clone()).collect();
+            got.sort();
+            assert_eq!(got, mine, "{group}: exactly its own fields change");
+            for (k, v) in &keys {
+                assert_eq!(default.get(k), Some(v), "{group}: {k} goes back to its default");
+            }
+            let mut table: Table = keys.into_iter().collect();
+            table.insert("tier".into(), "hard".into());
+            assert_eq!(from_table(table, &o).unwrap(), hard_without(Some(group)).unwrap());
+        }
+        assert!(hard_without(Some("hard")).is_err());
     }
 
     #[test]

@@ -1,0 +1,107 @@
+"""The ceiling: what privileged controllers reach on each tier (they bound the task from above;
+they are not deployable), and the ``hard`` ablation (``hard`` with each condition group off).
+
+The candidates of a tier are the hand-written oracle (``oracle``:
+:class:`tendon_env.oracle.PrivilegedPinch`) and every learned policy of the run fed the true
+observation (``privileged:SPEC``, a teacher). The ceiling of a tier is the better of them (point
+estimates), and the report names which. Where a tier's sensing is ideal
+(``PinchSpec.ideal_sensing``), a learned policy's true observation *is* its observation, bit for
+bit, so its own episodes are its privileged ones: they are reused, not run again.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import tendon_env
+from tendon_env import _core
+from tendon_env.envs.pinch import tier_overrides
+
+from .policies import PRIVILEGED, Policy
+from .runner import Episode, Results
+from .stats import metrics
+
+#: The name of the ceiling column (the better candidate per tier).
+CEILING = "oracle (privileged, not deployable)"
+#: The base tier of the ablation and its condition groups (each a tier of its own).
+ABLATED = "hard"
+GROUPS = list(_core.PINCH_GROUPS)
+
+
+@dataclass
+class Job:
+    """One policy's episodes on one task: a tier, maybe with overrides, under a label."""
+
+    label: str
+    tier: str
+    policy: Policy
+    seeds: list[int]
+    overrides: dict[str, Any] | None = None
+
+
+def without(group: str) -> str:
+    """The ablation's label of ``hard`` without ``group``."""
+    return f"{ABLATED} − {group}"
+
+
+def ideal_sensing(tier: str, overrides: dict[str, Any] | None = None) -> bool:
+    """Whether every episode of the task senses ideally (its spec says; no world is built)."""
+    return bool(tendon_env.PinchSpec({**tier_overrides(tier), **(overrides or {})}).ideal_sensing)
+
+
+def candidates(policies: list[Policy]) -> list[Policy]:
+    """The ceiling's candidates: the oracle and each learned policy fed the true observation."""
+    return [Policy("oracle")] + [Policy(PRIVILEGED + p.spec) for p in policies if p.learned]
+
+
+def teacher_of(cand: Policy, policies: list[Policy]) -> Policy | None:
+    """The compared policy a privileged candidate feeds the true observation (None: the oracle)."""
+    return next((p for p in policies if cand.spec == PRIVILEGED + p.spec), None)
+
+
+def ceiling_jobs(policies: list[Policy], tiers: list[str], seeds: list[int]) -> list[Job]:
+    """The candidates' runs on every tier (a teacher only where sensing is not ideal)."""
+    return [
+        Job(t, t, c, seeds)
+        for t in tiers
+        for c in candidates(policies)
+        if teacher_of(c, policies) is None or not ideal_sensing(t)
+    ]
+
+
+def ablation_jobs(policies: list[Policy], seeds: list[int]) -> list[Job]:
+    """``hard`` without each group: the compared grasps (not random) and the ceiling's candidates."""
+    jobs = []
+    for g in GROUPS:
+        over = dict(_core.pinch_without_overrides(g))
+        for p in [p for p in policies if p.spec != "random"] + candidates(policies):
+            if teacher_of(p, policies) is None or not ideal_sensing(ABLATED, over):
+                jobs.append(Job(without(g), ABLATED, p, seeds, over))
+    return jobs
+
+
+def best(
+    own: dict[str, list[Episode]], privileged: dict[str, list[Episode]], policies: list[Policy]
+) -> tuple[dict[str, float], str]:
+    """The ceiling on one task: the better candidate's metrics and which it is. ``own``: the
+    compared policies' episodes there; ``privileged``: the candidates' (a teacher is missing
+    where sensing is ideal: its policy's own episodes are its privileged ones)."""
+    scored: list[tuple[float, int, str, dict[str, float]]] = []
+    for k, c in enumerate(candidates(policies)):
+        teacher = teacher_of(c, policies)
+        if c.name in privileged:
+            eps, which = privileged[c.name], c.name
+        elif teacher is not None and teacher.name in own:
+            eps, which = own[teacher.name], f"{c.name} (ideal sensing: {teacher.name}'s own episodes)"
+        else:
+            continue
+        m = metrics(eps)
+        scored.append((m["success"], -k, which, m))  # ties: the first candidate (the oracle)
+    _, _, which, m = max(scored, key=lambda t: (t[0], t[1]))
+    return m, which
+
+
+def ceiling_rows(own: Results, privileged: Results, policies: list[Policy]) -> dict[str, tuple[dict[str, float], str]]:
+    """Per task label: the ceiling's metrics and which candidate it is."""
+    return {label: best(own.get(label, {}), privileged[label], policies) for label in privileged}
