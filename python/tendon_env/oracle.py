@@ -21,7 +21,7 @@ pull acting now and the target force ahead. Against :class:`~tendon_env.scripted
   along the (drawn) pad normal: a sphere pinched off that axis swings out after the withdrawal.
 
 Each rule was measured on the validation seeds of ``hard`` (300000… and 500000…, 200 episodes
-each): what did not pay was left out (the benchmark's README lists it).
+each): what did not pay was left out (``docs/oracle.md`` lists what was tried).
 """
 
 from __future__ import annotations

@@ -20,7 +20,7 @@ from tendon_env.envs.pinch import tier_overrides
 
 from .policies import PRIVILEGED, Policy
 from .runner import Episode, Results
-from .stats import metrics
+from .stats import Rows, metrics
 
 #: The name of the ceiling column (the better candidate per tier).
 CEILING = "oracle (privileged, not deployable)"
@@ -105,3 +105,23 @@ def best(
 def ceiling_rows(own: Results, privileged: Results, policies: list[Policy]) -> dict[str, tuple[dict[str, float], str]]:
     """Per task label: the ceiling's metrics and which candidate it is."""
     return {label: best(own.get(label, {}), privileged[label], policies) for label in privileged}
+
+
+def ablation_rows(
+    results: Results, privileged: Results, policies: list[Policy], seeds: list[int]
+) -> tuple[Rows, dict[str, tuple[dict[str, float], str]]]:
+    """The ablation table's rows (task label → compared policy → metrics) and its ceiling: first
+    ``hard`` itself on the ablation's ``seeds`` (the same episodes of the full runs, where they
+    ran), then ``hard`` without each group."""
+    names = [p.name for p in policies if p.spec != "random"]
+    first = set(seeds)
+    own: Results = {}
+    priv: Results = {}
+    if ABLATED in results and ABLATED in privileged:
+        own[ABLATED] = {n: [e for e in results[ABLATED][n] if e.seed in first] for n in names}
+        priv[ABLATED] = {n: [e for e in eps if e.seed in first] for n, eps in privileged[ABLATED].items()}
+    for g in GROUPS:
+        own[without(g)] = {n: results[without(g)][n] for n in names}
+        priv[without(g)] = privileged[without(g)]
+    rows = {t: {n: metrics(e) for n, e in res.items()} for t, res in own.items()}
+    return rows, ceiling_rows(own, priv, policies)

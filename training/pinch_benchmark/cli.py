@@ -7,10 +7,18 @@ plots and an animation per tier.
 A policy is ``scripted`` (tendon_env.scripted.ScriptedPinch), ``random`` (uniform actions, seeded
 per episode: the floor), a training output directory holding ``model.zip``, ``vecnormalize.pkl``
 and ``config.yaml`` (training/train.py), or an RLlib policy exported by training/train_rllib.py
-(its ``best/`` or ``policy/``). The random policy always runs (``--no-random`` leaves it out).
+(its ``best/`` or ``policy/``); ``oracle`` (``tendon_env.oracle.PrivilegedPinch``) and
+``privileged:SPEC`` (policy SPEC fed the true observation) are privileged, not deployable. The
+random policy always runs (``--no-random`` leaves it out).
 Every policy runs ``--episodes`` episodes on every tier (``--tier``, repeatable; default all of
 ``tendon_env.envs.pinch.TIERS``), with the same seeds on every tier, starting at ``--seed``
 (default 900000): disjoint from training (``seed`` + env index) and evaluation (100000 + i) seeds.
+
+The ceiling (``pinch_benchmark.ceiling``): on the first ``--ceiling-episodes`` seeds (default 80;
+0: none) of every tier, the oracle and each learned policy fed the true observation run as well;
+the report's last summary column is the better of them per tier, and says which. With
+``--ablation-episodes N``, the grasps and the ceiling also run N episodes of ``hard`` with each
+condition group off (``OUT/ablation.csv``, and a table in the report).
 
 Writes ``OUT/benchmark.md`` (success by tier with 95 % Wilson intervals, then per tier: time to a
 stable grasp, grip-force RMS error against the target the observation shows, slip, peak tendon
@@ -35,7 +43,7 @@ from pathlib import Path
 
 from tendon_env.envs.pinch import TIERS
 
-from .ceiling import GROUPS, Job, ablation_jobs, ceiling_jobs, ceiling_rows, without
+from .ceiling import GROUPS, Job, ablation_jobs, ablation_rows, ceiling_jobs, ceiling_rows, without
 from .distributed import run_on_ray
 from .media import animation, plots
 from .policies import Policy
@@ -62,9 +70,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--ceiling-episodes",
         type=int,
-        default=100,
+        default=80,
         help="episodes per tier of the ceiling's privileged candidates (the first of --episodes' seeds; "
-        "default 100; 0: no ceiling)",
+        "default 80; 0: no ceiling)",
     )
     p.add_argument(
         "--ablation-episodes",
@@ -103,6 +111,11 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     for flag in ("ceiling_episodes", "ablation_episodes"):
         if getattr(a, flag) < 0:
             p.error(f"--{flag.replace('_', '-')} must be at least 0")
+    if a.ablation_episodes > min(a.ceiling_episodes, a.episodes):
+        p.error(
+            "--ablation-episodes must not exceed --ceiling-episodes and --episodes "
+            "(its `hard` row reuses their episodes)"
+        )
     return a
 
 
@@ -165,6 +178,10 @@ def main(argv: list[str] | None = None) -> None:
     (a.out / "episodes.csv").write_text(episodes_csv({t: {**results[t], **privileged.get(t, {})} for t in tiers}))
     if labels:
         (a.out / "ablation.csv").write_text(episodes_csv({t: {**ablation[t], **privileged[t]} for t in labels}))
+        ablated = (
+            *ablation_rows({**results, **ablation}, privileged, policies, seeds[: a.ablation_episodes]),
+            a.ablation_episodes,
+        )
     if not a.no_media:
         plots(results, a.out)
         for tier in tiers:
@@ -180,9 +197,7 @@ def main(argv: list[str] | None = None) -> None:
         names,
         media=not a.no_media,
         ceiling=(ceiling, privileged_rows, len(cseeds)),
-        ablation=({t: {n: metrics(e) for n, e in ablation[t].items()} for t in labels}, a.ablation_episodes)
-        if labels
-        else None,
+        ablation=ablated if labels else None,
     )
     (a.out / "benchmark.md").write_text(report)
     print(report)

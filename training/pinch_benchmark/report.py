@@ -120,19 +120,22 @@ def ceiling_notes(ceiling: Ceiling, tiers: list[str], episodes: int) -> list[str
     ]
 
 
-def ablation_table(rows: Rows, ceiling: Ceiling, ablation: Rows, episodes: int) -> list[str]:
-    """``hard`` and ``hard`` with each condition group off: success of each grasp and the ceiling."""
-    names = [n for n in next(iter(ablation.values()))]
-    head = [f"## What each condition costs on `{ABLATED}`", ""]
-    head.append(
+def ablation_table(rows: Rows, ceiling: Ceiling, episodes: int) -> list[str]:
+    """``hard`` and ``hard`` with each condition group off, on the same seeds: success of each
+    grasp and the ceiling."""
+    names = list(next(iter(rows.values())))
+    lines = [
+        f"## What each condition costs on `{ABLATED}`",
+        "",
         f"`{ABLATED}` with one condition group switched off (its fields at their defaults; the groups are "
-        f"the tiers `hard` combines), on the first {episodes} seeds; the `{ABLATED}` row is the one above. "
-        "The gap between a row and the `hard` row is what that group costs each grasp."
-    )
-    lines = [*head, "", "| task | " + " | ".join([*names, CEILING]) + " |", "|---|" + "---|" * (len(names) + 1)]
-    tasks = ([ABLATED] if ABLATED in rows else []) + list(ablation)
-    for t in tasks:
-        res = rows[t] if t == ABLATED else ablation[t]
+        f"the tiers `hard` combines), on the first {episodes} seeds; the `{ABLATED}` row is the same "
+        f"{episodes} episodes of the runs above. The gap between a row and the `{ABLATED}` row is what "
+        "that group costs each grasp (at this sample size, roughly: the intervals are wide).",
+        "",
+        "| task | " + " | ".join([*names, CEILING]) + " |",
+        "|---|" + "---|" * (len(names) + 1),
+    ]
+    for t, res in rows.items():
         lines.append(f"| `{t}` | " + " | ".join([_cell(res[n]) for n in names] + [_cell(ceiling[t][0])]) + " |")
     return lines
 
@@ -177,7 +180,7 @@ def markdown(
     policy_names: list[str],
     media: bool,
     ceiling: tuple[Ceiling, Rows, int] | None = None,
-    ablation: tuple[Rows, int] | None = None,
+    ablation: tuple[Rows, Ceiling, int] | None = None,
 ) -> str:
     """``benchmark.md``: how it was made, success by tier (with the ceiling) and the tiers that
     separate two grasps, the ``hard`` ablation, then one table per tier (the ceiling's candidates
@@ -211,7 +214,7 @@ def markdown(
             "",
         ]
     if ablation:
-        lines += [*ablation_table(rows, best, *ablation), ""]
+        lines += [*ablation_table(*ablation), ""]
     for tier in tiers:
         lines += [
             f"## `{tier}` — {TIERS[tier]} (`{TIER_IDS[tier]}`)",

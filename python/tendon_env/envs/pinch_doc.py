@@ -81,7 +81,7 @@ def _range(cfg: dict[str, Any], key: str) -> str:
 
 
 def _spaces(spec: Any) -> str:
-    cfg, fields = spec.config(), spec.observation_fields()
+    cfg, fields, privileged = spec.config(), spec.observation_fields(), spec.privileged_fields()
     c, h = np.array(cfg["workspace_center_m"]), np.array(cfg["workspace_half_m"])
     x_box, f_box = _box(list(c - h), list(c + h)), _box(cfg["force_low_n"], cfg["force_high_n"])
     return f"""## Action space — ``Box(-1, 1, ({spec.action_len},), float32)``, clipped to [-1, 1]
@@ -100,7 +100,16 @@ def _spaces(spec: Any) -> str:
 
     The bounds are generous physical limits (the sim reports divergence well inside them);
     observations are clipped into them. Scales differ by orders of magnitude: normalise
-    (e.g. SB3 ``VecNormalize``) for learning."""
+    (e.g. SB3 ``VecNormalize``) for learning.
+
+    ## Privileged block — ``observation_mode="dict"``
+
+    ``Dict({{"observation": <the Box above>, "privileged": Box(({privileged[-1]["stop"]},))}})``, for
+    critics, teachers and oracles (never a deployed policy). ``env.privileged_layout`` maps each
+    name to its slice. It starts with the true observation — the fields above, without noise or
+    latency (bit-equal to the observation where sensing is ideal) — and goes on with:
+
+{observation_table(privileged[len(fields) :])}"""
 
 
 def _episode(spec: Any) -> str:
@@ -150,9 +159,11 @@ _ARGUMENTS = """## Arguments
     the ranges, the rules (``support_withdraw_time_s``, ``success_window_s``, ``slip_limit_m``,
     ``force_tolerance``, ...), ``max_episode_steps``, the action boxes, the reward weights ``w_*``,
     ``sim_params`` (a dict of tendon-sim parameters), ``render_mode`` (``"rgb_array"``),
-    ``render_width``/``render_height``."""
+    ``render_width``/``render_height``, ``observation_mode`` (``"flat"``, the default, or ``"dict"``)."""
 
 _HISTORY = """## Version history
+    - v1, privileged block: ``observation_mode="dict"`` adds it (``"flat"``, the default, is
+      unchanged); snapshots are format version 4 (they keep the mode).
     - v1, one model of an episode: the reset info's ``scene`` names the thumb pad ``pad`` and the
       plant's model error ``plant`` (were ``thumb_pad`` and ``plant_error``, the names of an old
       randomiser); the step info gains ``held``, ``in_band``, ``time_since_withdraw_s`` and
