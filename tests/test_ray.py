@@ -108,7 +108,9 @@ def test_distributed_benchmark_on_two_nodes_equals_the_local_run(cluster, local_
         env=cluster.env,
     )
     same_outputs(local_report, tmp_path)
-    assert "96 episodes in" in r.stderr  # 16 × 2 tiers × 3 policies (random, scripted, PPO), counted
+    # 16 × 2 tiers × 3 policies (random, scripted, PPO), and the ceiling's 16 × 3: the oracle on both
+    # tiers and the PPO on the true observation on `hard` (on `default` it senses ideally: not rerun).
+    assert "144 episodes in" in r.stderr
 
 
 def test_distributed_benchmark_survives_a_killed_worker(cluster, local_report, tmp_path) -> None:
