@@ -146,7 +146,12 @@ def test_benchmark_writes_the_report_plots_and_animation(tmp_path) -> None:
         assert gif.n_frames > 20
     with (tmp_path / "a" / "episodes.csv").open() as f:
         eps = list(csv.DictReader(f))
-    assert len(eps) == 2 * 2 * 4  # tiers × (random, scripted) × episodes
+    compared = [e for e in eps if not e["policy"].startswith("oracle:")]
+    assert len(compared) == 2 * 2 * 4  # tiers × (random, scripted) × episodes
+    # The ceiling's oracle on every tier and seed (the scripted grasp senses ideally on neither: no
+    # privileged re-run of a learned policy here).
+    assert sorted({e["policy"] for e in eps} - {e["policy"] for e in compared}) == ["oracle:PrivilegedPinch"]
+    assert len(eps) - len(compared) == 2 * 4
     assert {e["shape"] for e in eps if e["tier"] == "shapes"} <= {"box", "cylinder", "sphere", "capsule"}
     assert all(int(e["force_changes"]) >= 1 for e in eps if e["tier"] == "force_tracking")
     # The same seeds give the same report, whatever the number of envs.

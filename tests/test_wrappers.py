@@ -21,6 +21,7 @@ from gymnasium.wrappers import vector as vw
 import tendon_env
 
 ENV_ID = "tendon_env/PinchHard-v1"
+ROLLOUTS = 4  # the CleanRL example's training rollouts
 N, HORIZON, STEPS = 8, 60, 260
 MODES = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP}
 #: Info keys that Gymnasium's or SB3's wrappers write themselves.
@@ -392,7 +393,7 @@ def test_sb3_vec_video_recorder(tmp_path: Path) -> None:
 
 # --- CleanRL -----------------------------------------------------------------------------------
 def test_the_cleanrl_example_trains_and_records_the_envs_own_episodes(tmp_path: Path) -> None:
-    """``examples/cleanrl_ppo.py`` for two rollouts on ``PinchHard-v1``: the episode statistics it
+    """``examples/cleanrl_ppo.py`` for four rollouts on ``PinchHard-v1``: the episode statistics it
     records equal the raw env's summed rewards and lengths, and it writes its evaluation."""
     import importlib.util
 
@@ -411,7 +412,9 @@ def test_the_cleanrl_example_trains_and_records_the_envs_own_episodes(tmp_path: 
             "--num-steps",
             "160",
             "--total-timesteps",
-            str(2 * N * 160),
+            # Four rollouts: enough episode ends that one falls beside another env's reset (the case
+            # the probe checks), whatever the CPU's float kernels make of the policy's actions.
+            str(ROLLOUTS * N * 160),
             "--eval-episodes",
             "8",
             "--out",
@@ -424,5 +427,5 @@ def test_the_cleanrl_example_trains_and_records_the_envs_own_episodes(tmp_path: 
     assert probe.coincided and len(episodes) >= N
     assert episodes == [(i, ret, length) for _, i, ret, length in probe.episodes]
     rows = (tmp_path / "eval.csv").read_text().splitlines()
-    assert rows[0] == "timesteps,wall_s,mean_return,success_rate" and rows[1].startswith(f"{2 * N * 160},")
+    assert rows[0] == "timesteps,wall_s,mean_return,success_rate" and rows[1].startswith(f"{ROLLOUTS * N * 160},")
     assert (tmp_path / "agent.pt").stat().st_size > 0
