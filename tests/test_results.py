@@ -15,6 +15,9 @@ import pytest
 import tendon_env
 from tendon_env.envs.pinch import tier_overrides
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "training"))
+from pinch_benchmark.report import TRAJECTORY_COLUMNS  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "results"  # the main command's report
 PLAIN_RESULTS = RESULTS / "ppo_on_default"  # PPO trained on `default` alone, for comparison
@@ -46,16 +49,8 @@ def summary(report: str) -> dict[str, dict[str, tuple[float, float, float]]]:
     return out
 
 
-#: The CSV's columns of an episode's trajectory (after its drawn conditions and outcome).
-TRAJECTORY = {
-    "steps",
-    "time_to_stable_s",
-    "force_rms_n",
-    "slip_mm",
-    "peak_tendon_force_n",
-    "range_ticks",
-    "scaled_ticks",
-}
+#: The CSV's columns of an episode's trajectory (the report's own list).
+TRAJECTORY = set(TRAJECTORY_COLUMNS)
 
 
 def same_episode(fresh: dict[str, str], committed: dict[str, str]) -> bool:

@@ -26,6 +26,18 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
+#: The CSV's columns of an episode's trajectory (after its drawn conditions and outcome).
+TRAJECTORY_COLUMNS = (
+    "steps",
+    "time_to_stable_s",
+    "force_rms_n",
+    "slip_mm",
+    "peak_tendon_force_n",
+    "range_ticks",
+    "scaled_ticks",
+)
+
+
 def episodes_csv(results: Results) -> str:
     """One row per (tier, policy, seed): the drawn conditions and the episode's results."""
     buf = io.StringIO()
@@ -40,13 +52,7 @@ def episodes_csv(results: Results) -> str:
             *cond_keys,
             "success",
             "fell",
-            "steps",
-            "time_to_stable_s",
-            "force_rms_n",
-            "slip_mm",
-            "peak_tendon_force_n",
-            "range_ticks",
-            "scaled_ticks",
+            *TRAJECTORY_COLUMNS,
         ]
     )
     for tier, res in results.items():
