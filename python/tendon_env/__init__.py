@@ -12,7 +12,7 @@ import gymnasium as gym
 from . import _core, control
 from .envs import FingerCartesianEnv, FingerJointEnv, PinchEnv, nominal_conditions
 from .envs.pinch import TIER_IDS
-from .errors import ConfigError, SimulationError, TendonEnvError
+from .errors import ConfigError, SimulationError, TendonEnvError, ViewerUnavailable
 from .vector import PinchVectorEnv, make_vec
 
 #: The pinch task's spec from a config, without building a world (``tendon_task::PinchSpec``).
@@ -29,6 +29,7 @@ __all__ = [
     "TendonEnvError",
     "ConfigError",
     "SimulationError",
+    "ViewerUnavailable",
     "control",
     "PinchSpec",
     "PinchVectorEnv",

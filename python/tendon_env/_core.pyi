@@ -9,6 +9,7 @@ import numpy.typing as npt
 from typing_extensions import Self, final
 
 __all__ = [
+    "BODIES",
     "CARTESIAN_LAWS",
     "JOINT_LAWS",
     "PINCH_GROUPS",
@@ -46,6 +47,8 @@ CARTESIAN_LAWS: Final[list[str]]
 PLANTS: Final[list[str]]
 #: The condition groups that the ``hard`` tier combines (each a tier of its own).
 PINCH_GROUPS: Final[list[str]]
+#: The scene's bodies, in the order of ``bodies()`` and the rows of ``body_poses()``.
+BODIES: Final[list[str]]
 
 _F64 = npt.NDArray[np.float64]
 
@@ -102,8 +105,8 @@ class Sim:
             targets: Cartesian laws: x_d, ẋ_d, f_d (9 values, m, m/s, N); joint laws: q_d, q̇_d,
                 τ_d (12 values, rad, rad/s, N·m). Palm frame.
             record: also return every tick (``tick_q``, ``tick_tau``, ``tick_tendon_forces``,
-                ``tick_tip_position``, ``tick_tip_force``, ``tick_motor_torques``,
-                ``tick_tendon_range``, ``tick_torque_scaled``).
+                ``tick_tip_position``, ``tick_tip_force``, ``tick_body_poses`` (T×bodies×7),
+                ``tick_motor_torques``, ``tick_tendon_range``, ``tick_torque_scaled``).
 
         Returns:
             (readouts in ``readout_layout(tendons)``, summary in ``step_fields()``, trace or None).
@@ -112,6 +115,14 @@ class Sim:
             ValueError: wrong length or non-finite targets.
             SimulationError: the simulation diverged (then only ``reset`` continues).
         """
+    def bodies(self) -> list[dict[str, Any]]:
+        """The scene's bodies in ``BODIES`` order: ``name``, ``shape`` (``frame``, ``ball``,
+        ``cuboid``, ``capsule``, ``cylinder``) with its sizes in the body's frame [m]
+        (``radius_m``, ``half_extents_m``, ``a_m``/``b_m``, ``half_height_m``; a cylinder's axis
+        is its y), ``colour`` (RGB, the renderer's). None on the paper plants."""
+    def body_poses(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
+        """(n, 7) poses of the bodies — position [m], unit quaternion (w, x, y, z), palm frame —
+        and (n,) whether each takes part in the simulation (a withdrawn support does not)."""
     def readouts(self) -> _F64:
         """The current readouts (flat, ``readout_layout(tendons)``)."""
     def render(self, width: int, height: int) -> npt.NDArray[np.uint8]:
@@ -280,6 +291,14 @@ class Pinch:
             ValueError: a wrong shape or NaN/inf entries (the task names them).
             SimulationError: the simulation diverged (reset to continue).
         """
+    def bodies(self) -> list[dict[str, Any]]:
+        """The scene's bodies in ``BODIES`` order: ``name``, ``shape`` (``frame``, ``ball``,
+        ``cuboid``, ``capsule``, ``cylinder``) with its sizes in the body's frame [m]
+        (``radius_m``, ``half_extents_m``, ``a_m``/``b_m``, ``half_height_m``; a cylinder's axis
+        is its y), ``colour`` (RGB, the renderer's). None on the paper plants."""
+    def body_poses(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
+        """(n, 7) poses of the bodies — position [m], unit quaternion (w, x, y, z), palm frame —
+        and (n,) whether each takes part in the simulation (a withdrawn support does not)."""
     def readouts(self) -> _F64:
         """The simulation's flat readouts (``readout_layout(tendons)``)."""
     def episode(self) -> dict[str, Any]:

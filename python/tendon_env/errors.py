@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from gymnasium.error import DependencyNotInstalled
+
 
 class TendonEnvError(Exception):
     """Base class of every tendon_env error. Details are attributes (``field``, ``value``, ...)."""
@@ -37,4 +39,13 @@ class SimulationError(TendonEnvError, RuntimeError):
     """
 
 
-__all__ = ["TendonEnvError", "ConfigError", "SimulationError"]
+class ViewerUnavailable(TendonEnvError, DependencyNotInstalled):
+    """``render_mode="human"`` or a recording cannot run here: the ``viewer`` extra is not
+    installed, or there is no display to open a window on. The message names what is missing.
+
+    Attributes:
+        missing: ``"pygame"``, ``"rerun-sdk"`` or ``"display"``.
+    """
+
+
+__all__ = ["TendonEnvError", "ConfigError", "SimulationError", "ViewerUnavailable"]

@@ -18,7 +18,9 @@ The ceiling (``pinch_benchmark.ceiling``): on the first ``--ceiling-episodes`` s
 0: none) of every tier, the oracle and each learned policy fed the true observation run as well;
 the report's last summary column is the better of them per tier, and says which. With
 ``--ablation-episodes N``, the grasps and the ceiling also run N episodes of ``hard`` with each
-condition group off (``OUT/ablation.csv``, and a table in the report).
+condition group off (``OUT/ablation.csv``, and a table in the report). With
+``--record-failures N``, the first N failed episodes per tier and policy are re-run and recorded
+for rerun's timeline viewer (``OUT/recordings/*.rrd``, linked from the report; ``rerun FILE``).
 
 Writes ``OUT/benchmark.md`` (success by tier with 95 % Wilson intervals, then per tier: time to a
 stable grasp, grip-force RMS error against the target the observation shows, slip, peak tendon
@@ -81,6 +83,14 @@ def parser() -> argparse.ArgumentParser:
         help="episodes per policy of `hard` with each condition group off (default 0: no ablation)",
     )
     p.add_argument(
+        "--record-failures",
+        type=int,
+        default=0,
+        metavar="N",
+        help="record the first N failed episodes per tier and policy for rerun's viewer (OUT/recordings/*.rrd, "
+        "linked from the report; needs the viewer extra)",
+    )
+    p.add_argument(
         "--ray",
         nargs="?",
         const="",
@@ -108,7 +118,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         p.error("--n-envs must be at least 1")
     if a.shard_size < 1:
         p.error("--shard-size must be at least 1")
-    for flag in ("ceiling_episodes", "ablation_episodes"):
+    for flag in ("ceiling_episodes", "ablation_episodes", "record_failures"):
         if getattr(a, flag) < 0:
             p.error(f"--{flag.replace('_', '-')} must be at least 0")
     if a.ablation_episodes > min(a.ceiling_episodes, a.episodes):
@@ -139,6 +149,18 @@ def run(a: argparse.Namespace, jobs: list[Job]) -> Results:
     return results
 
 
+def recorded_failures(a: argparse.Namespace, results: Results, policies: list[Policy]) -> list[str]:
+    """Records the first ``--record-failures`` failed episodes per tier and policy; the report's
+    section linking them."""
+    from tqdm import tqdm
+
+    from .recordings import record_failures, recordings_section
+
+    with tqdm(desc="recording failures") as bar:
+        found = record_failures(results, policies, a.record_failures, a.out, a.n_envs, bar)
+    return recordings_section(found, a.out)
+
+
 def split(done: Results, labels: list[str], names: list[str]) -> Results:
     """The episodes of ``names`` under ``labels`` (those that ran)."""
     return {t: {n: done[t][n] for n in names if n in done.get(t, {})} for t in labels}
@@ -148,8 +170,10 @@ def command_line(a: argparse.Namespace, tiers: list[str]) -> str:
     """The command the report names: the policies, episodes, seed and (when given) tiers."""
     tier_flags = "" if a.tier is None else " " + " ".join(f"--tier {t}" for t in tiers)
     policies = " ".join("--policy " + s for s in a.policy)
-    extra = f" --ceiling-episodes {a.ceiling_episodes}" + (
-        f" --ablation-episodes {a.ablation_episodes}" if a.ablation_episodes else ""
+    extra = (
+        f" --ceiling-episodes {a.ceiling_episodes}"
+        + (f" --ablation-episodes {a.ablation_episodes}" if a.ablation_episodes else "")
+        + (f" --record-failures {a.record_failures}" if a.record_failures else "")
     )
     return f"python training/benchmark.py {policies} --episodes {a.episodes} --seed {a.seed}{tier_flags}{extra}"
 
@@ -199,5 +223,7 @@ def main(argv: list[str] | None = None) -> None:
         ceiling=(ceiling, privileged_rows, len(cseeds)),
         ablation=ablated if labels else None,
     )
+    if a.record_failures:
+        report += "\n" + "\n".join(recorded_failures(a, results, policies))
     (a.out / "benchmark.md").write_text(report)
     print(report)

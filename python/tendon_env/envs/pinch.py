@@ -20,6 +20,7 @@ from .. import _core
 from .._convert import plain
 from .._validation import check_choice
 from ..observation import ObservationView, spaces_of, wants_privileged
+from ..viewer import HumanRendering, check_human
 from .pinch_doc import TIER_IDS, TIERS, observation_table, pinch_doc, tier_table
 
 __all__ = [
@@ -60,10 +61,10 @@ def action_space_of(spec: Any) -> spaces.Box:
     return spaces.Box(spec.action_low.astype(np.float32), spec.action_high.astype(np.float32), dtype=np.float32)
 
 
-class PinchEnv(gym.Env):
+class PinchEnv(HumanRendering, gym.Env):
     __doc__ = pinch_doc()
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
 
     def __init__(
         self,
@@ -78,7 +79,12 @@ class PinchEnv(gym.Env):
         super().__init__()
         if render_mode is not None:
             check_choice("render_mode", render_mode, self.metadata["render_modes"])
+            if render_mode == "human":
+                check_human()
         self.render_mode = render_mode
+        #: (width, height) of rendered frames [pixels].
+        self.render_size = (int(render_width), int(render_height))
+        self._succeeded = False  # the human overlay's "success so far"
         privileged = wants_privileged(observation_mode)
         self._env = _core.Pinch(plain(task_kwargs), plain(sim_params), render_width, render_height, privileged)
         spec = self._env.spec()
@@ -119,10 +125,20 @@ class PinchEnv(gym.Env):
         if seed is None and not self._env.is_seeded:
             seed = int(self.np_random.integers(2**63))
         row, info = self._env.reset(seed, plain(options))
+        self._succeeded = False
+        self._human_show(self.render_size, self._env.render, [f"step 0   target {info['target_force_n']:.2f} N"])
         return self._observation(row), info
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         row, reward, terminated, truncated, info = self._env.step(action)
+        if self.render_mode == "human":
+            self._succeeded = self._succeeded or bool(info["is_success"])
+            lines = [
+                f"step {self._env.steps}   reward {reward:+.3f}",
+                f"grip {info['grip_force_n']:.2f} N / target {info['target_force_n']:.2f} N",
+                f"success so far: {'yes' if self._succeeded else 'no'}",
+            ]
+            self._human_show(self.render_size, self._env.render, lines)
         return self._observation(row), reward, terminated, truncated, info
 
     def _observation(self, row: np.ndarray) -> Any:
@@ -134,9 +150,27 @@ class PinchEnv(gym.Env):
         flat = self._env.readouts()
         return {k: flat[a:b] for k, (a, b) in _core.readout_layout(self.task_spec.tendons).items()}
 
+    def bodies(self) -> list[dict[str, Any]]:
+        """The scene's bodies (``tendon_env._core.BODIES`` order): name, shape and its sizes [m]
+        in the body's frame, the renderer's colour. Fixed for an episode (the object is drawn)."""
+        return self._env.bodies()
+
+    def body_poses(self) -> tuple[np.ndarray, np.ndarray]:
+        """The bodies' poses after the last reset or step: (n, 7) — position [m], then the unit
+        quaternion (w, x, y, z), palm frame — and (n,) whether each takes part (a withdrawn
+        support does not)."""
+        return self._env.body_poses()
+
     def render(self) -> np.ndarray | None:  # type: ignore[override]
-        """The Rust-rendered RGB frame (height, width, 3) uint8 when ``render_mode="rgb_array"``."""
+        """The Rust-rendered RGB frame (height, width, 3) uint8 when ``render_mode="rgb_array"``;
+        with ``"human"`` the window is redrawn on every reset and step, and this returns None."""
         if self.render_mode is None:
-            gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array'")
+            gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array' or 'human'")
+            return None
+        if self.render_mode == "human":
             return None
         return self._env.render()
+
+    def close(self) -> None:
+        self._human_close()
+        super().close()

@@ -15,14 +15,15 @@ from .. import _core
 from .._validation import reject_unknown
 from ..errors import ConfigError
 from ..observation import spaces_of
+from ..viewer import HumanRendering, check_human
 
 
-class _ResearchEnv(gym.Env):
+class _ResearchEnv(HumanRendering, gym.Env):
     """Shared by the research envs: the Rust task (``_core.Research``: spec, action map and
     checks, observation, reward and tick info) adapted to Gymnasium. Subclasses name the law
     family."""
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
     _kind = ""
 
     def __init__(
@@ -41,6 +42,7 @@ class _ResearchEnv(gym.Env):
         self._task = _core.Research(
             self._kind, controller, plant, action_scale, tau_range_nm, sim_params, render_width, render_height
         )
+        self._steps = 0  # steps since reset (the human overlay's)
         if plant != "rapier":
             # The paper plants have no scene to draw.
             self.metadata = {**type(self).metadata, "render_modes": []}
@@ -51,6 +53,8 @@ class _ResearchEnv(gym.Env):
                 field="render_mode",
                 value=repr(render_mode),
             )
+        if render_mode == "human":
+            check_human()
         self.render_mode = render_mode
         self.controller, self.action_scale = controller, action_scale
         self.render_width, self.render_height = int(render_width), int(render_height)
@@ -79,18 +83,45 @@ class _ResearchEnv(gym.Env):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         reject_unknown("reset option", dict(options or {}))
-        return self._task.reset()
+        obs, info = self._task.reset()
+        self._steps = 0
+        self._human_show((self.render_width, self.render_height), self._task.render, ["step 0"])
+        return obs, info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         obs, reward, info = self._task.step(action)
+        self._steps += 1
+        if self.render_mode == "human":
+            lines = [
+                f"step {self._steps}   reward {reward:+.4f}",
+                f"tip force {np.linalg.norm(info['tip_force']):.2f} N",
+            ]
+            self._human_show((self.render_width, self.render_height), self._task.render, lines)
         return obs, reward, False, False, info
 
+    def bodies(self) -> list[dict[str, Any]]:
+        """The scene's bodies (``tendon_env._core.BODIES`` order; none on the paper plants): name,
+        shape and its sizes [m] in the body's frame, the renderer's colour."""
+        return self.sim.bodies()
+
+    def body_poses(self) -> tuple[np.ndarray, np.ndarray]:
+        """(n, 7) poses — position [m], unit quaternion (w, x, y, z), palm frame — and (n,)
+        enabled flags of the bodies; per control tick in a step's ``info["tick_body_poses"]``."""
+        return self.sim.body_poses()
+
     def render(self) -> np.ndarray | None:  # type: ignore[override]
-        """The Rust-rendered RGB frame (height, width, 3) uint8 when ``render_mode="rgb_array"``."""
+        """The Rust-rendered RGB frame (height, width, 3) uint8 when ``render_mode="rgb_array"``;
+        with ``"human"`` the window is redrawn on every reset and step, and this returns None."""
         if self.render_mode is None:
-            gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array'")
+            gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array' or 'human'")
+            return None
+        if self.render_mode == "human":
             return None
         return self._task.render()
+
+    def close(self) -> None:
+        self._human_close()
+        super().close()
 
 
 class FingerJointEnv(_ResearchEnv):
@@ -108,19 +139,22 @@ class FingerJointEnv(_ResearchEnv):
     ## Reward, episode, info
     Reward −‖q − q_d‖ (rad), for convenience only. No termination; truncated at 500 steps (10 s).
     ``info`` holds every control tick of the step: ``tick_q`` (T×4), ``tick_tau`` (T×4),
-    ``tick_tendon_forces`` (T×m), ``tick_tip_position`` (T×3), ``tick_tip_force`` (T×3), and the
+    ``tick_tendon_forces`` (T×m), ``tick_tip_position`` (T×3), ``tick_tip_force`` (T×3),
+    ``tick_body_poses`` (T×bodies×7, see ``body_poses()``; no bodies on the paper plants), and the
     state after the step (``q``, ``tip_position``, ``tip_force``); ``reset`` returns the latter
     so a step can be commanded from the rest state.
 
     ## Arguments
     ``controller``: ``torque``, ``position``, ``generic``, ``position_contact``;
     ``plant``: ``rapier``, ``paper_free``, ``paper_clamped``; ``action_scale``; ``tau_range_nm``;
-    ``sim_params``; ``render_mode`` (rapier only), ``render_width``, ``render_height``.
+    ``sim_params``; ``render_mode`` (``"human"`` or ``"rgb_array"``, rapier only), ``render_width``,
+    ``render_height``.
 
     ## Version history
     - v0: initial release. Later, without an id change (trajectories bit-identical): the action map
       and checks, observation and reward moved into Rust (`tendon_task::research`), and
-      `observation_layout` names the observation fields as on Pinch-v1.
+      `observation_layout` names the observation fields as on Pinch-v1; `render_mode="human"`, body
+      poses (`bodies()`, `body_poses()`, `tick_body_poses`).
     """
 
     _kind = "joint"
@@ -164,12 +198,13 @@ class FingerCartesianEnv(_ResearchEnv):
     ## Arguments
     ``controller``: ``transpose``, ``generic``, ``generic_tendon``, ``generic_30``,
     ``generic_nullspace``, ``position_contact``; ``plant``; ``action_scale``; ``sim_params``;
-    ``render_mode`` (rapier only), ``render_width``, ``render_height``.
+    ``render_mode`` (``"human"`` or ``"rgb_array"``, rapier only), ``render_width``, ``render_height``.
 
     ## Version history
     - v0: initial release. Later, without an id change (trajectories bit-identical): the action map
       and checks, observation and reward moved into Rust (`tendon_task::research`), and
-      `observation_layout` names the observation fields as on Pinch-v1.
+      `observation_layout` names the observation fields as on Pinch-v1; `render_mode="human"`, body
+      poses (`bodies()`, `body_poses()`, `tick_body_poses`).
     """
 
     _kind = "cartesian"

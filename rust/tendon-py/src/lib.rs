@@ -40,6 +40,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(spec::pinch_tiers, m)?)?;
     m.add_function(wrap_pyfunction!(spec::pinch_tier_overrides, m)?)?;
     m.add_function(wrap_pyfunction!(spec::pinch_without_overrides, m)?)?;
+    m.add("BODIES", tendon_sim::bodies::BODIES.to_vec())?;
     m.add("PINCH_GROUPS", tendon_task::tiers::GROUPS.to_vec())?;
     m.add_function(wrap_pyfunction!(scene_builds, m)?)?;
     for f in [

@@ -113,6 +113,16 @@ impl PyPinch {
         PyArray1::from_vec(py, flat)
     }
 
+    /// The scene's bodies: name, shape and sizes [m], colour.
+    fn bodies<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        crate::sim::bodies_list(py, self.env.task.sim())
+    }
+
+    /// (poses (n, 7): position [m], quaternion (w, x, y, z); enabled (n,)) of the bodies.
+    fn body_poses<'py>(&self, py: Python<'py>) -> PyResult<crate::sim::BodyPoses<'py>> {
+        crate::sim::body_pose_arrays(py, self.env.task.sim())
+    }
+
     /// The current episode as a dict.
     fn episode<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         to_py_value(py, self.env.task.episode())

@@ -4,6 +4,7 @@ use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use tendon_core::{CartesianLaw, CoreError, JointLaw, Law, Targets};
+use tendon_sim::bodies::{BODIES, POSE_LEN};
 use tendon_sim::flat::{readout_fields, step_summary, write_readouts, STEP_FIELDS};
 use tendon_sim::{EpisodeScene, PlantKind, Sim, SimParams, Snapshot, StepOutput};
 use tendon_task::ResearchKind;
@@ -32,6 +33,24 @@ pub struct PySim {
 /// A saved simulation state.
 pub struct PySnapshot(Snapshot);
 
+/// The bodies of `sim` (`tendon_sim::bodies::BODIES` order) as a list of dicts: name, shape and
+/// its sizes [m], colour (none on the paper plants).
+pub fn bodies_list<'py>(py: Python<'py>, sim: &Sim) -> PyResult<Bound<'py, PyAny>> {
+    crate::convert::to_py_value(py, &sim.bodies())
+}
+
+/// The body poses of `sim`: (poses (n, 7): position [m] then unit quaternion (w, x, y, z), palm
+/// frame; enabled (n,) bool), n = 0 on the paper plants.
+pub fn body_pose_arrays<'py>(py: Python<'py>, sim: &Sim) -> PyResult<BodyPoses<'py>> {
+    let mut flat = Vec::with_capacity(POSE_LEN * BODIES.len());
+    let enabled = sim.write_body_poses(&mut flat);
+    let n = enabled.len();
+    Ok((PyArray1::from_vec(py, flat).reshape([n, POSE_LEN])?, PyArray1::from_vec(py, enabled)))
+}
+
+/// What `body_poses()` returns: poses (n, 7) and enabled flags (n,).
+pub type BodyPoses<'py> = (Bound<'py, numpy::PyArray2<f64>>, Bound<'py, PyArray1<bool>>);
+
 /// (readouts, summary, trace) of one step.
 type StepResult<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Option<Bound<'py, PyDict>>);
 
@@ -54,6 +73,9 @@ pub fn trace_dict<'py>(
     put("tick_tendon_forces", &t.tendon_forces, m)?;
     put("tick_tip_position", &t.tip_position, 3)?;
     put("tick_tip_force", &t.tip_force, 3)?;
+    // T × bodies × 7 (no bodies on the paper plants).
+    let bodies = if n == 0 { 0 } else { t.body_poses.len() / (n * POSE_LEN) };
+    d.set_item("tick_body_poses", PyArray1::from_slice(py, &t.body_poses).reshape([n, bodies, POSE_LEN])?)?;
     if !full {
         return Ok(Some(d));
     }
@@ -157,6 +179,16 @@ impl PySim {
         let mut flat = Vec::with_capacity(64);
         write_readouts(&self.sim.readouts(), &mut flat);
         PyArray1::from_vec(py, flat)
+    }
+
+    /// The scene's bodies: name, shape and sizes [m], colour (none on the paper plants).
+    fn bodies<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        bodies_list(py, &self.sim)
+    }
+
+    /// (poses (n, 7): position [m], quaternion (w, x, y, z); enabled (n,)) of the bodies.
+    fn body_poses<'py>(&self, py: Python<'py>) -> PyResult<BodyPoses<'py>> {
+        body_pose_arrays(py, &self.sim)
     }
 
     /// An RGB frame (height, width, 3) uint8 of the rapier scene.

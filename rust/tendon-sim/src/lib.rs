@@ -6,6 +6,7 @@
 #![warn(missing_docs)]
 #![allow(rustdoc::broken_intra_doc_links)]
 
+pub mod bodies;
 pub mod convert;
 pub mod episode_scene;
 pub mod flat;

@@ -100,6 +100,9 @@ pub struct TickTrace {
     pub tendon_range: Vec<bool>,
     /// Per tick: motor torques were scaled.
     pub torque_scaled: Vec<bool>,
+    /// Body poses, T×9×7 ([`crate::bodies::BODIES`] order, [`crate::bodies::POSE_LEN`] values
+    /// each; empty on the paper plants, which have no scene).
+    pub body_poses: Vec<f64>,
 }
 
 /// Summary of one policy step.
@@ -198,6 +201,9 @@ pub struct Sim {
     failed: Option<CoreError>,
     #[serde(skip)]
     frozen: Option<Readouts>,
+    /// The body poses and flags of the last valid state, after a divergence.
+    #[serde(skip)]
+    frozen_poses: Option<(Vec<f64>, Vec<bool>)>,
 }
 
 /// The controller from `params` (its nominal model) and the plant from `params` with
@@ -253,6 +259,7 @@ impl Sim {
             record: false,
             failed: None,
             frozen: None,
+            frozen_poses: None,
         })
     }
 
@@ -273,6 +280,7 @@ impl Sim {
         self.last = None;
         self.failed = None;
         self.frozen = None;
+        self.frozen_poses = None;
         Ok(())
     }
 
@@ -386,9 +394,12 @@ impl Sim {
             tension_saturated: Vec::with_capacity(n),
             tendon_range: Vec::with_capacity(n),
             torque_scaled: Vec::with_capacity(n),
+            body_poses: Vec::new(),
         });
         // Readouts of the last valid state, shown if this step diverges.
         let before = self.readouts();
+        let mut before_poses = Vec::with_capacity(crate::bodies::POSE_LEN * crate::bodies::BODIES.len());
+        let before_enabled = self.write_body_poses(&mut before_poses);
         // One measurement buffer for the whole step, refilled each tick without allocating.
         let mut meas = self.plant.measure();
         for k in 0..n {
@@ -397,6 +408,9 @@ impl Sim {
             }
             // Trace rows are the state each tick starts from, with the command issued on it.
             let tip = if trace.is_some() { Some(self.tip_state().0) } else { None };
+            if let Some(t) = trace.as_mut() {
+                self.write_body_poses(&mut t.body_poses);
+            }
             let result = self
                 .controller
                 .compute(&meas, targets, dt)
@@ -408,6 +422,7 @@ impl Sim {
                     // refuse to continue until reset.
                     self.failed = Some(e.clone());
                     self.frozen = Some(before);
+                    self.frozen_poses = Some((before_poses, before_enabled));
                     return Err(e);
                 }
             };
@@ -499,6 +514,29 @@ impl Sim {
             support_enabled: support,
             tension_saturated: self.last.as_ref().is_some_and(|c| c.tension_saturated),
             torque_scaled: self.last.as_ref().is_some_and(|c| c.torque_scaled),
+        }
+    }
+
+    /// The scene's bodies in [`crate::bodies::BODIES`] order, with their geometry (none on the
+    /// paper plants, which have no scene).
+    pub fn bodies(&self) -> Vec<crate::bodies::Body> {
+        match &self.plant {
+            AnyPlant::Rapier(p) => crate::bodies::bodies(p.world(), p.handles()).to_vec(),
+            AnyPlant::Paper(_) => Vec::new(),
+        }
+    }
+
+    /// Appends the bodies' poses (palm frame; [`crate::bodies::POSE_LEN`] values each, in
+    /// [`crate::bodies::BODIES`] order; none on the paper plants) and returns whether each
+    /// takes part in the simulation.
+    pub fn write_body_poses(&self, out: &mut Vec<f64>) -> Vec<bool> {
+        if let Some((poses, enabled)) = &self.frozen_poses {
+            out.extend_from_slice(poses);
+            return enabled.clone();
+        }
+        match &self.plant {
+            AnyPlant::Rapier(p) => crate::bodies::body_poses(p.world(), p.handles(), out).to_vec(),
+            AnyPlant::Paper(_) => Vec::new(),
         }
     }
 

@@ -107,6 +107,8 @@ fn a_diverging_simulation_is_a_typed_error_not_nan() {
     let mut t = JointTargets::position(DVector::from_column_slice(&[0.0, 0.6, 0.8, 0.6]));
     t.tau_d[2] = 0.05;
     let before = sim.readouts();
+    let mut poses_before = Vec::new();
+    sim.write_body_poses(&mut poses_before);
     let mut err = None;
     for _ in 0..50 {
         match sim.step(&Targets::Joint(t.clone())) {
@@ -128,6 +130,9 @@ fn a_diverging_simulation_is_a_typed_error_not_nan() {
         "readouts stay finite"
     );
     assert_eq!(r, before, "readouts show the last valid state (the failing step was the first)");
+    let mut poses = Vec::new();
+    sim.write_body_poses(&mut poses);
+    assert_eq!(poses, poses_before, "so do the body poses");
     // Further steps are refused until reset; reset recovers.
     assert_eq!(sim.step(&Targets::Joint(t.clone())).unwrap_err(), err);
     sim.reset().unwrap();
