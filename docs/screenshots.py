@@ -49,8 +49,8 @@ def main() -> None:
         human_window(FIGURES / "human_window.png")
     with tempfile.TemporaryDirectory() as tmp:
         with headless.served("scripted", "hard", 900_000, Path(tmp) / "episode.rrd") as url:
-            yellow, blue, _ = headless.viewer_screenshot(url, FIGURES / "rerun_viewer.png")
-    if yellow < 30 or blue < 30:
+            counts = headless.viewer_screenshot(url, FIGURES / "rerun_viewer.png")
+    if not headless.drawn(counts):
         raise SystemExit("rerun's web viewer did not draw the scene in time; run it again on a quieter machine")
     print(f"wrote {FIGURES / 'human_window.png'} and {FIGURES / 'rerun_viewer.png'}")
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
+import signal
 import socket
 import subprocess
 import sys
@@ -78,7 +79,8 @@ def served(policy: str, tier: str, seed: int, out: Path) -> Iterator[str]:
     env = {**os.environ, "RERUN_ANALYTICS": "false"}
     log = out.with_suffix(".log")
     with open(log, "w") as sink:
-        proc = subprocess.Popen(cmd, env=env, stdout=sink, stderr=subprocess.STDOUT, text=True)
+        # Its own process group: view.py runs rerun's CLI, which runs the viewer's server.
+        proc = subprocess.Popen(cmd, env=env, stdout=sink, stderr=subprocess.STDOUT, text=True, start_new_session=True)
         try:
             url = f"http://127.0.0.1:{web}/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A{grpc}%2Fproxy"
             try:
@@ -87,12 +89,13 @@ def served(policy: str, tier: str, seed: int, out: Path) -> Iterator[str]:
                 raise RuntimeError(f"{e}; view.py said:\n{log.read_text()}") from None
             yield url
         finally:
-            proc.terminate()
-            try:
+            os.killpg(proc.pid, signal.SIGTERM)
+            with contextlib.suppress(subprocess.TimeoutExpired):
                 proc.wait(10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
+            # The server can outlive a SIGTERM of its parents: nothing of the group stays.
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
 
 
 def chromium_screenshot(
@@ -131,6 +134,12 @@ def scene_pixels(png: Path) -> tuple[int, int, float]:
     return int(yellow.sum()), int(blue.sum()), float(img.std())
 
 
+def drawn(counts: tuple[int, int, float]) -> bool:
+    """Whether :func:`scene_pixels` shows the 3-D scene (thousands of the object's and the
+    finger's pixels at 1400×800; rerun's loading animation has a few hundred at most)."""
+    return counts[0] > 1000 and counts[1] > 1000
+
+
 def viewer_screenshot(url: str, out: Path, width: int = 1400, height: int = 800) -> tuple[int, int, float]:
     """A screenshot of rerun's web viewer at ``url`` once it shows the scene. The viewer is a
     WebAssembly app drawn by a software rasteriser; Chromium's screenshot mode waits in virtual
@@ -140,6 +149,6 @@ def viewer_screenshot(url: str, out: Path, width: int = 1400, height: int = 800)
     with tempfile.TemporaryDirectory() as profile:
         for wait_ms in (20_000, 40_000, 60_000, 90_000):
             counts = scene_pixels(chromium_screenshot(url, out, width, height, wait_ms, profile))
-            if counts[0] > 30 and counts[1] > 30:
+            if drawn(counts):
                 break
     return counts

@@ -1,5 +1,5 @@
 """Watching episodes: body poses, render_mode="human" under Xvfb, recordings read back with
-rerun's own reader, and rerun's web viewer drawn by headless Chromium."""
+rerun's own reader."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ import textwrap
 from pathlib import Path
 
 import gymnasium as gym
+import headless  # scripts/, on the path by conftest.py  # noqa: E402, I001
 import numpy as np
 
 import tendon_env
@@ -18,8 +19,6 @@ from tendon_env.record import RecordEpisode
 from tendon_env.scripted import ScriptedPinch
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "scripts"))
-import headless  # noqa: E402
 
 
 def run_python(code: str, env: dict[str, str]) -> subprocess.CompletedProcess[str]:
@@ -184,10 +183,3 @@ def test_a_recorded_episode_reads_back_with_the_env_readouts_bit_for_bit(tmp_pat
     assert steps == list(range(len(forces)))
     env.close()
     assert len(env.paths) == 1, "close() after a finished episode writes nothing more"
-
-
-def test_rerun_web_viewer_draws_a_served_episode_in_headless_chromium(tmp_path: Path) -> None:
-    with headless.served("scripted", "hard", 900_000, tmp_path / "episode.rrd") as url:
-        yellow, blue, spread = headless.viewer_screenshot(url, tmp_path / "viewer.png")
-    assert spread > 20, "the page is not blank"
-    assert yellow > 30 and blue > 30, f"the 3-D scene is drawn: {yellow} object and {blue} finger pixels"
