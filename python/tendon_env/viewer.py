@@ -99,6 +99,17 @@ class HumanWindow:
             self._screen = None
 
 
+def usable_render_modes(modes: Sequence[str]) -> list[str]:
+    """``modes`` without ``"human"`` where no window can open here (no viewer extra, no
+    display): an env's instance metadata lists what works, so Gymnasium's env checker, which opens
+    every listed mode, passes in a bare install and on a headless machine."""
+    try:
+        check_human()
+    except ViewerUnavailable:
+        return [m for m in modes if m != "human"]
+    return list(modes)
+
+
 def check_human() -> None:
     """Raises :class:`ViewerUnavailable` (naming what is missing) unless a window can open here."""
     _pygame()

@@ -20,7 +20,7 @@ from .. import _core
 from .._convert import plain
 from .._validation import check_choice
 from ..observation import ObservationView, spaces_of, wants_privileged
-from ..viewer import HumanRendering, check_human
+from ..viewer import HumanRendering, check_human, usable_render_modes
 from .pinch_doc import TIER_IDS, TIERS, observation_table, pinch_doc, tier_table
 
 __all__ = [
@@ -78,7 +78,7 @@ class PinchEnv(HumanRendering, gym.Env):
     ) -> None:
         super().__init__()
         if render_mode is not None:
-            check_choice("render_mode", render_mode, self.metadata["render_modes"])
+            check_choice("render_mode", render_mode, type(self).metadata["render_modes"])
             if render_mode == "human":
                 check_human()
         self.render_mode = render_mode
@@ -99,7 +99,9 @@ class PinchEnv(HumanRendering, gym.Env):
         self.privileged_layout: dict[str, slice] = view.privileged_layout
         self.observation_space = view.space
         self.action_space = action_space_of(spec)
-        self.metadata = {**type(self).metadata, "render_fps": round(1.0 / spec.dt_s)}
+        # The class lists every mode; an instance what works here (see usable_render_modes).
+        modes = usable_render_modes(type(self).metadata["render_modes"])
+        self.metadata = {**type(self).metadata, "render_modes": modes, "render_fps": round(1.0 / spec.dt_s)}
 
     @property
     def dt(self) -> float:

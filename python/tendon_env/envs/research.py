@@ -15,7 +15,7 @@ from .. import _core
 from .._validation import reject_unknown
 from ..errors import ConfigError
 from ..observation import spaces_of
-from ..viewer import HumanRendering, check_human
+from ..viewer import HumanRendering, check_human, usable_render_modes
 
 
 class _ResearchEnv(HumanRendering, gym.Env):
@@ -43,9 +43,16 @@ class _ResearchEnv(HumanRendering, gym.Env):
             self._kind, controller, plant, action_scale, tau_range_nm, sim_params, render_width, render_height
         )
         self._steps = 0  # steps since reset (the human overlay's)
+        # The class lists every mode; an instance what works here (see usable_render_modes).
+        self.metadata = {
+            **type(self).metadata,
+            "render_modes": usable_render_modes(type(self).metadata["render_modes"]),
+        }
         if plant != "rapier":
             # The paper plants have no scene to draw.
             self.metadata = {**type(self).metadata, "render_modes": []}
+        if render_mode == "human" and plant == "rapier":
+            check_human()  # names what is missing here (the extra, a display)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ConfigError(
                 f"render_mode={render_mode!r} is not one of {self.metadata['render_modes']}"
@@ -53,8 +60,6 @@ class _ResearchEnv(HumanRendering, gym.Env):
                 field="render_mode",
                 value=repr(render_mode),
             )
-        if render_mode == "human":
-            check_human()
         self.render_mode = render_mode
         self.controller, self.action_scale = controller, action_scale
         self.render_width, self.render_height = int(render_width), int(render_height)
