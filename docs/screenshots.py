@@ -3,8 +3,8 @@
     python docs/screenshots.py     # → docs/figures/human_window.png, docs/figures/rerun_viewer.png
 
 The human-mode window is shown on an Xvfb display and read back; rerun's web viewer is served on
-loopback by ``training/view.py --serve`` and photographed by headless Chromium (software
-rendering). Needs the viewer extra and Debian's ``xvfb`` and ``chromium``.
+loopback by ``training/view.py --serve`` and photographed by headless Chromium over its DevTools
+pipe (software rendering). Needs the viewer extra and Debian's ``xvfb`` and ``chromium``.
 """
 
 from __future__ import annotations
@@ -49,9 +49,9 @@ def main() -> None:
         human_window(FIGURES / "human_window.png")
     with tempfile.TemporaryDirectory() as tmp:
         with headless.served("scripted", "hard", 900_000, Path(tmp) / "episode.rrd") as url:
-            counts = headless.viewer_screenshot(url, FIGURES / "rerun_viewer.png")
+            counts = headless.viewer_screenshot(url, FIGURES / "rerun_viewer.png", settle_s=10)
     if not headless.drawn(counts):
-        raise SystemExit("rerun's web viewer did not draw the scene in time; run it again on a quieter machine")
+        raise SystemExit(f"rerun's web viewer did not draw the scene in time (pixels {counts})")
     print(f"wrote {FIGURES / 'human_window.png'} and {FIGURES / 'rerun_viewer.png'}")
 
 

@@ -4,8 +4,11 @@ page. Xvfb and Chromium are Debian packages (``scripts/test_all.sh`` installs th
 
 from __future__ import annotations
 
+import base64
 import contextlib
+import json
 import os
+import select
 import shutil
 import signal
 import socket
@@ -98,27 +101,86 @@ def served(policy: str, tier: str, seed: int, out: Path) -> Iterator[str]:
             proc.wait()
 
 
-def chromium_screenshot(
-    url: str, out: Path, width: int = 1400, height: int = 800, wait_ms: int = 20000, profile: str | None = None
-) -> Path:
-    """Headless Chromium's screenshot of ``url`` after ``wait_ms`` of (virtual) time, drawn by
-    its software rasteriser (SwiftShader: no GPU here); ``profile``: its user-data folder."""
-    exe = shutil.which("chromium") or require("chromium-browser", "chromium")
-    with tempfile.TemporaryDirectory() as scratch:
-        cmd = [
-            exe,
-            "--headless=new",
-            "--no-sandbox",
-            "--use-angle=swiftshader",
-            "--enable-unsafe-swiftshader",
-            f"--user-data-dir={profile or scratch}",
-            f"--window-size={width},{height}",
-            f"--virtual-time-budget={wait_ms}",
-            f"--screenshot={out}",
-            url,
-        ]
-        subprocess.run(cmd, check=True, timeout=180, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    return out
+class DevTools:
+    """Headless Chromium driven over its DevTools protocol on a pipe (``--remote-debugging-pipe``:
+    the browser reads commands on fd 3 and answers on fd 4, NUL-separated JSON), so that waits are
+    real time, not the virtual time of ``--screenshot``, and no websocket library is needed. The
+    page is drawn by Chromium's software rasteriser (SwiftShader: no GPU here)."""
+
+    def __init__(self, width: int = 1400, height: int = 800, timeout_s: float = 60) -> None:
+        exe = shutil.which("chromium") or require("chromium-browser", "chromium")
+        self.width, self.height, self.timeout_s = width, height, timeout_s
+        self._profile = tempfile.TemporaryDirectory()
+        to_browser, self._to_browser = os.pipe()
+        self._from_browser, from_browser = os.pipe()
+
+        def fds_3_and_4() -> None:  # in the child, before exec
+            read, write = os.dup(to_browser), os.dup(from_browser)  # out of the way of 3 and 4
+            os.dup2(read, 3)
+            os.dup2(write, 4)
+
+        cmd = [exe, "--headless=new", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+        cmd += ["--remote-debugging-pipe", f"--user-data-dir={self._profile.name}", "--no-first-run"]
+        cmd += [f"--window-size={width},{height}", "about:blank"]
+        # A stale DISPLAY makes Chromium try X and lose WebGL: headless needs none.
+        env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
+        self._proc = subprocess.Popen(
+            cmd,
+            env=env,
+            preexec_fn=fds_3_and_4,
+            pass_fds=(3, 4),
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,  # its renderer and GPU processes go with it
+        )
+        os.close(to_browser)
+        os.close(from_browser)
+        self._buffer, self._id = b"", 0
+        target = self.send("Target.createTarget", url="about:blank")["targetId"]
+        self._session = self.send("Target.attachToTarget", targetId=target, flatten=True)["sessionId"]
+        self.send("Emulation.setDeviceMetricsOverride", width=width, height=height, deviceScaleFactor=1, mobile=False)
+
+    def send(self, method: str, **params: object) -> dict:
+        """One command (on the page once attached); its result, events skipped."""
+        self._id += 1
+        message: dict = {"id": self._id, "method": method, "params": params}
+        if getattr(self, "_session", None):
+            message["sessionId"] = self._session
+        os.write(self._to_browser, json.dumps(message).encode() + b"\0")
+        deadline = time.monotonic() + self.timeout_s
+        while True:
+            while b"\0" not in self._buffer:
+                left = deadline - time.monotonic()
+                if left <= 0 or not select.select([self._from_browser], [], [], left)[0]:
+                    raise RuntimeError(f"Chromium did not answer {method} in {self.timeout_s:.0f} s")
+                chunk = os.read(self._from_browser, 1 << 20)
+                if not chunk:
+                    raise RuntimeError(f"Chromium exited during {method}")
+                self._buffer += chunk
+            line, self._buffer = self._buffer.split(b"\0", 1)
+            answer = json.loads(line)
+            if answer.get("id") == self._id:
+                if "error" in answer:
+                    raise RuntimeError(f"{method}: {answer['error']}")
+                return answer.get("result", {})
+
+    def screenshot(self, out: Path) -> Path:
+        out.write_bytes(base64.b64decode(self.send("Page.captureScreenshot", format="png")["data"]))
+        return out
+
+    def close(self) -> None:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(self._proc.pid, signal.SIGKILL)
+        self._proc.wait()
+        os.close(self._to_browser)
+        os.close(self._from_browser)
+        self._profile.cleanup()
+
+    def __enter__(self) -> DevTools:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
 
 def scene_pixels(png: Path) -> tuple[int, int, float]:
@@ -136,19 +198,25 @@ def scene_pixels(png: Path) -> tuple[int, int, float]:
 
 def drawn(counts: tuple[int, int, float]) -> bool:
     """Whether :func:`scene_pixels` shows the 3-D scene (thousands of the object's and the
-    finger's pixels at 1400×800; rerun's loading animation has a few hundred at most)."""
+    finger's pixels at 1400×800; rerun's loading screen has a few hundred of the object's)."""
     return counts[0] > 1000 and counts[1] > 1000
 
 
-def viewer_screenshot(url: str, out: Path, width: int = 1400, height: int = 800) -> tuple[int, int, float]:
-    """A screenshot of rerun's web viewer at ``url`` once it shows the scene. The viewer is a
-    WebAssembly app drawn by a software rasteriser; Chromium's screenshot mode waits in virtual
-    time, which runs ahead while the module compiles, so a busy machine may photograph it still
-    starting: it is retried with longer waits and the profile (and its compiled-code cache) kept.
-    Returns :func:`scene_pixels` of the last screenshot."""
-    with tempfile.TemporaryDirectory() as profile:
-        for wait_ms in (20_000, 40_000, 60_000, 90_000):
-            counts = scene_pixels(chromium_screenshot(url, out, width, height, wait_ms, profile))
+def viewer_screenshot(
+    url: str, out: Path, width: int = 1400, height: int = 800, timeout_s: float = 180, settle_s: float = 0
+) -> tuple[int, int, float]:
+    """A screenshot of rerun's web viewer at ``url`` once it shows the scene (polled every 3 s of
+    real time: the WebAssembly app compiles and draws in software, 20–30 s on 2 cores) and
+    ``settle_s`` more (its plots fill in after the scene), or the last one after ``timeout_s``.
+    Returns :func:`scene_pixels` of the screenshot written to ``out``."""
+    with DevTools(width, height) as browser:
+        browser.send("Page.navigate", url=url)
+        deadline = time.monotonic() + timeout_s
+        while True:
+            time.sleep(3)
+            counts = scene_pixels(browser.screenshot(out))
             if drawn(counts):
-                break
-    return counts
+                time.sleep(settle_s)
+                return scene_pixels(browser.screenshot(out))
+            if time.monotonic() > deadline:
+                return counts

@@ -6,12 +6,12 @@ cargo fmt --all --check   # rustfmt.toml
 python3 scripts/fn_length.py 80   # no function over 80 lines (Rust src/examples, Python)
 cargo clippy --workspace --all-targets --locked -- -D warnings
 cargo test --workspace --release --locked
-# The viewer's tests (tests/test_viewer.py) need a virtual display and X's window tools: Debian's
-# packages, installed here when missing.
-if ! command -v Xvfb >/dev/null || ! command -v xwininfo >/dev/null; then
+# The viewer's tests (tests/test_viewer.py) need a virtual display, X's window tools and a headless
+# browser for rerun's web viewer: Debian's packages, installed here when missing.
+if ! command -v Xvfb >/dev/null || ! command -v xwininfo >/dev/null || ! command -v chromium >/dev/null; then
     sudo=""; [ "$(id -u)" -eq 0 ] || sudo="sudo"
     $sudo apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq xvfb x11-utils >/dev/null
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq xvfb x11-utils chromium >/dev/null
 fi
 . scripts/env.sh test
 "$PY" -m ruff format --check .   # [tool.ruff] in pyproject.toml

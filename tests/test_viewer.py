@@ -1,5 +1,5 @@
 """Watching episodes: body poses, render_mode="human" under Xvfb, recordings read back with
-rerun's own reader."""
+rerun's own reader, rerun's web viewer drawing one in headless Chromium."""
 
 from __future__ import annotations
 
@@ -183,3 +183,11 @@ def test_a_recorded_episode_reads_back_with_the_env_readouts_bit_for_bit(tmp_pat
     assert steps == list(range(len(forces)))
     env.close()
     assert len(env.paths) == 1, "close() after a finished episode writes nothing more"
+
+
+def test_the_web_viewer_served_on_loopback_draws_the_episode_in_headless_chromium(tmp_path: Path) -> None:
+    with headless.served("scripted", "hard", 900_000, tmp_path / "episode.rrd") as url:
+        assert url.startswith("http://127.0.0.1:")
+        counts = headless.viewer_screenshot(url, tmp_path / "viewer.png")
+    assert counts[2] > 10, f"a blank page: {counts}"
+    assert headless.drawn(counts), f"the viewer never drew the object and the finger: {counts}"
