@@ -119,7 +119,7 @@ class Sim:
         """The scene's bodies in ``BODIES`` order: ``name``, ``shape`` (``frame``, ``ball``,
         ``cuboid``, ``capsule``, ``cylinder``) with its sizes in the body's frame [m]
         (``radius_m``, ``half_extents_m``, ``a_m``/``b_m``, ``half_height_m``; a cylinder's axis
-        is its y), ``colour`` (RGB, the renderer's). None on the paper plants."""
+        is its y), ``colour`` (RGB, the renderer's). Empty on the paper plants."""
     def body_poses(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
         """(n, 7) poses of the bodies — position [m], unit quaternion (w, x, y, z), palm frame —
         and (n,) whether each takes part in the simulation (a withdrawn support does not)."""
@@ -292,13 +292,9 @@ class Pinch:
             SimulationError: the simulation diverged (reset to continue).
         """
     def bodies(self) -> list[dict[str, Any]]:
-        """The scene's bodies in ``BODIES`` order: ``name``, ``shape`` (``frame``, ``ball``,
-        ``cuboid``, ``capsule``, ``cylinder``) with its sizes in the body's frame [m]
-        (``radius_m``, ``half_extents_m``, ``a_m``/``b_m``, ``half_height_m``; a cylinder's axis
-        is its y), ``colour`` (RGB, the renderer's). None on the paper plants."""
+        """The scene's bodies, as ``Sim.bodies``."""
     def body_poses(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
-        """(n, 7) poses of the bodies — position [m], unit quaternion (w, x, y, z), palm frame —
-        and (n,) whether each takes part in the simulation (a withdrawn support does not)."""
+        """The bodies' poses and enabled flags now, as ``Sim.body_poses``."""
     def readouts(self) -> _F64:
         """The simulation's flat readouts (``readout_layout(tendons)``)."""
     def episode(self) -> dict[str, Any]:
