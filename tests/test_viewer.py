@@ -105,6 +105,25 @@ def test_human_mode_shows_changing_frames_in_a_window_of_the_render_size() -> No
     assert out["research"] == [100, 120, 3]
 
 
+def test_a_human_window_leaves_pytorch_loadable_in_the_same_process() -> None:
+    """Watching and training in one process: the window must not load Mesa's LLVM (an OpenGL
+    framebuffer would), on which PyTorch's triton, imported by torch._dynamo, segfaults."""
+    code = """
+        import gymnasium as gym, tendon_env
+        env = gym.make("tendon_env/Pinch-v1", render_mode="human", render_width=64, render_height=64)
+        env.reset(seed=0)
+        env.step(env.action_space.sample())
+        maps = open("/proc/self/maps").read()
+        import torch._dynamo
+        print("llvm" if "libLLVM" in maps else "no llvm", "| torch", torch.__version__)
+        env.close()
+    """
+    with headless.xvfb() as display:
+        r = run_python(code, {**os.environ, "DISPLAY": display})
+    assert r.returncode == 0, f"exit {r.returncode}: {r.stderr[-2000:]}"
+    assert r.stdout.strip().splitlines()[-1].startswith("no llvm |"), r.stdout
+
+
 def test_without_a_display_or_the_extra_the_error_names_what_is_missing() -> None:
     no_display = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     code = """

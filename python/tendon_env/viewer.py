@@ -20,6 +20,11 @@ VIEWER_EXTRA = 'pip install "tendon_env[viewer]"'
 def _pygame() -> Any:
     try:
         os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+        # The window shows frames drawn in Rust: SDL's software framebuffer is all it needs.
+        # Without this SDL backs the window with OpenGL, which on Mesa loads its LLVM into the
+        # process, and PyTorch's triton (imported by torch._dynamo, e.g. through SB3) then
+        # segfaults loading its own LLVM.
+        os.environ.setdefault("SDL_FRAMEBUFFER_ACCELERATION", "0")
         import pygame
     except ImportError as e:
         raise ViewerUnavailable(
