@@ -11,6 +11,11 @@ the episode is logged at its end in one columnar batch per entity (``rr.send_col
 background thread while the next episode runs.
 
 rerun-sdk comes with the ``viewer`` extra (``pip install "tendon_env[viewer]"``).
+
+Each episode is its own rerun recording (its own recording id). rerun 0.46 never frees a
+recording made from Python (rerun-io/rerun#2116): each recorded episode keeps about 1.5 MB and
+two idle threads of rerun's until the process exits (measured on `default`'s scripted episodes).
+Record thousands of episodes across several processes.
 """
 
 from __future__ import annotations
@@ -218,6 +223,9 @@ def write_rrd(log: EpisodeLog, path: str | Path, recording_id: str | None = None
         rec.send_columns("scene/x_d", indexes=acted, columns=x_d)
     _log_series(rr, rec, log, index, acted)
     rec.flush()
+    # Closes the file and frees the file sink's buffers: rerun never drops a Python recording
+    # (rerun-io/rerun#2116); left connected, one of 1.1 MB kept 4.5 MB alive, disconnected 0.7 MB.
+    rec.disconnect()
     return path
 
 
