@@ -218,6 +218,76 @@ def test_rllib_export_acts_as_the_trained_module(rllib_run) -> None:
             "action_dist_inputs"
         ].numpy()
     np.testing.assert_allclose(action, np.clip(logits[:, :6], -1, 1), rtol=1e-5, atol=1e-6)
+    assert type(pol.module).__name__ == "SB3InitPPOModule", "the tiny config sets SB3's initialisation"
+
+
+def test_rllib_export_keeps_the_reward_normalisation_statistics(rllib_run) -> None:
+    """Both EnvRunners normalised their rewards; the export holds each one's return statistics
+    and their merge, whose count is the sum (one per env step of each runner's envs)."""
+    import json
+
+    import numpy as np
+
+    stats = json.loads((rllib_run / "best" / "reward_statistics.json").read_text())
+    runners = stats["per_env_runner"]
+    assert len(runners) == 2 and all(r["count"] > 1 and r["return_var"] > 0 for r in runners)
+    assert stats["count"] == pytest.approx(sum(r["count"] for r in runners))
+    lo, hi = sorted(r["return_mean"] for r in runners)
+    assert lo <= stats["return_mean"] <= hi
+    assert stats["reward_scale"] == pytest.approx(1 / np.sqrt(stats["return_var"] + 1e-8))
+
+
+def test_sb3_initialisation_of_rllibs_ppo_module() -> None:
+    """Orthogonal weights (gain √2 hidden, 0.01 action mean, 1 value), zero biases, log σ at its
+    initial value; log_std_init without a free log σ is refused by name."""
+    import dataclasses
+
+    import gymnasium as gym
+    import numpy as np
+    import torch
+    from ray.rllib.core.rl_module.default_model_config import DefaultModelConfig
+
+    from tendon_env.rllib_module import SB3InitPPOModule
+
+    obs, act = gym.spaces.Box(-np.inf, np.inf, (12,), np.float32), gym.spaces.Box(-1, 1, (3,), np.float32)
+    base = dataclasses.asdict(DefaultModelConfig(fcnet_hiddens=[16, 16], vf_share_layers=False, free_log_std=True))
+    module = SB3InitPPOModule(
+        observation_space=obs, action_space=act, model_config={**base, "log_std_init": -1.5, "orthogonal_init": True}
+    )
+    np.testing.assert_array_equal(module.pi.log_std.detach().numpy(), np.full(3, -1.5, np.float32))
+    gains = {"encoder": 2.0, "pi": 1e-4, "vf": 1.0}  # squared gains: the Gram matrix's diagonal
+    for name, param in module.named_parameters():
+        if name.endswith("bias"):
+            assert torch.all(param == 0), name
+        elif param.dim() == 2:
+            w = param.detach().double()
+            gram = w @ w.T if w.shape[0] <= w.shape[1] else w.T @ w
+            want = gains[name.split(".")[0]] * torch.eye(len(gram), dtype=torch.float64)
+            torch.testing.assert_close(gram, want, rtol=0, atol=1e-5 * gains[name.split(".")[0]] + 1e-9)
+    plain = SB3InitPPOModule(observation_space=obs, action_space=act, model_config=base)
+    assert torch.all(plain.pi.log_std == 0), "without the keys it is RLlib's module"
+    with pytest.raises(ValueError, match="log_std_init needs free_log_std"):
+        SB3InitPPOModule(
+            observation_space=obs, action_space=act, model_config={**base, "free_log_std": False, "log_std_init": -1.0}
+        )
+
+
+def test_rllib_env_creator_normalises_rewards_when_asked() -> None:
+    import numpy as np
+
+    from tendon_env.rllib import NORMALIZE_REWARD, _create
+
+    raw = _create({"num_envs": 2})
+    scaled = _create({"num_envs": 2, NORMALIZE_REWARD: 0.99})
+    raw.reset(seed=3)
+    scaled.reset(seed=3)
+    action = np.zeros((2, 6), np.float32)
+    for _ in range(5):
+        r_raw = raw.step(action)[1]
+        r_scaled = scaled.step(action)[1]
+    var = scaled.return_rms.var
+    np.testing.assert_allclose(r_scaled, r_raw / np.sqrt(var + scaled.epsilon), rtol=1e-6)
+    assert not np.allclose(r_scaled, r_raw)
 
 
 def test_tune_sweep_writes_the_table_and_a_loadable_best_config(tmp_path) -> None:

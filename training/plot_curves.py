@@ -3,7 +3,8 @@
     python training/plot_curves.py runs/rllib_ppo training/policies/ppo_pinch --out curves.png [--label NAME ...]
 
 Each run is a directory with the ``eval.csv`` that train.py and train_rllib.py write (the same
-fixed-seed evaluation); labels default to the directory names.
+fixed-seed evaluation), or such a CSV itself (e.g. ``results/rllib_vs_sb3/rllib_eval.csv``);
+labels default to the directory or file names.
 """
 
 from __future__ import annotations
@@ -27,10 +28,11 @@ def main(argv: list[str] | None = None) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(1, 2, figsize=(9, 3.2), sharey=True)
-    for run, label in zip(a.runs, a.label or [r.name for r in a.runs]):
-        if not (run / "eval.csv").is_file():
+    for run, label in zip(a.runs, a.label or [r.stem if r.suffix == ".csv" else r.name for r in a.runs]):
+        log = run if run.suffix == ".csv" else run / "eval.csv"
+        if not log.is_file():
             raise SystemExit(f"{run}: no eval.csv (not a train.py / train_rllib.py output)")
-        with (run / "eval.csv").open() as f:
+        with log.open() as f:
             rows = list(csv.DictReader(f))
         success = [float(r["success_rate"]) for r in rows]
         ax[0].plot([int(r["timesteps"]) for r in rows], success, marker="o", label=label)

@@ -11,8 +11,11 @@ learner for a 2×256 MLP); ``num_env_runners`` EnvRunner actors (one CPU each) e
 Config keys (YAML): ``seed``; ``num_env_runners``, ``num_envs_per_env_runner``, ``num_threads``
 (rayon threads per EnvRunner's vector env; 1 = the runner's CPU); ``total_timesteps``;
 ``env_kwargs`` (PinchEnv keyword arguments); ``observation_filter`` (RLlib's MeanStdFilter on the
-observations, default true); ``training`` (``PPOConfig.training`` arguments); ``model``
-(``DefaultModelConfig`` fields); ``eval`` (``every_steps``, ``episodes``, ``seed``: the same
+observations, default true); ``normalize_reward`` (``{gamma: γ}``: rewards scaled by the running
+std of the discounted return, as SB3's VecNormalize; default off); ``training``
+(``PPOConfig.training`` arguments); ``model`` (``DefaultModelConfig`` fields, plus
+``log_std_init`` and ``orthogonal_init`` of :class:`tendon_env.rllib_module.SB3InitPPOModule`,
+which is used when either is set); ``eval`` (``every_steps``, ``episodes``, ``seed``: the same
 fixed-seed evaluation as ``train.py``, by the same function); ``checkpoint_every_iterations``;
 ``torch_threads``.
 
@@ -26,6 +29,7 @@ evaluation), both exported by :func:`tendon_env.rllib.export` and loadable by
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import shutil
 import sys
 import time
@@ -46,6 +50,7 @@ KEYS = {
     "total_timesteps",
     "env_kwargs",
     "observation_filter",
+    "normalize_reward",
     "training",
     "model",
     "eval",
@@ -69,14 +74,16 @@ def build(cfg: dict[str, Any]) -> Any:
     """The RLlib PPOConfig of ``cfg``."""
     from ray.rllib.algorithms.ppo import PPOConfig
     from ray.rllib.connectors.env_to_module.mean_std_filter import MeanStdFilter
-    from ray.rllib.core.rl_module.default_model_config import DefaultModelConfig
 
-    from tendon_env.rllib import register
+    from tendon_env.rllib import NORMALIZE_REWARD, register
 
     use_filter = cfg.get("observation_filter", True)
+    env_config = {"num_threads": cfg.get("num_threads", 1), **cfg.get("env_kwargs", {})}
+    if cfg.get("normalize_reward"):
+        env_config[NORMALIZE_REWARD] = float(cfg["normalize_reward"]["gamma"])
     return (
         PPOConfig()
-        .environment(env=register(), env_config={"num_threads": cfg.get("num_threads", 1), **cfg.get("env_kwargs", {})})
+        .environment(env=register(), env_config=env_config)
         .env_runners(
             num_env_runners=cfg["num_env_runners"],
             num_envs_per_env_runner=cfg["num_envs_per_env_runner"],
@@ -85,9 +92,25 @@ def build(cfg: dict[str, Any]) -> Any:
         )
         .learners(num_learners=0)
         .training(**cfg.get("training", {}))
-        .rl_module(model_config=DefaultModelConfig(**cfg.get("model", {})))
+        .rl_module(**module_args(cfg.get("model", {})))
         .debugging(seed=cfg["seed"])
     )
+
+
+def module_args(model: dict[str, Any]) -> dict[str, Any]:
+    """``AlgorithmConfig.rl_module`` arguments for the config's ``model``: RLlib's default PPO
+    module, or :class:`~tendon_env.rllib_module.SB3InitPPOModule` when an initialisation key is set."""
+    from ray.rllib.core.rl_module.default_model_config import DefaultModelConfig
+    from ray.rllib.core.rl_module.rl_module import RLModuleSpec
+
+    from tendon_env.rllib_module import EXTRA_KEYS, SB3InitPPOModule
+
+    fields = DefaultModelConfig(**{k: v for k, v in model.items() if k not in EXTRA_KEYS})
+    extra = {k: model[k] for k in EXTRA_KEYS if k in model}
+    if not extra:
+        return {"model_config": fields}
+    config = {**dataclasses.asdict(fields), **extra}
+    return {"rl_module_spec": RLModuleSpec(module_class=SB3InitPPOModule, model_config=config)}
 
 
 def steps_of(result: dict[str, Any]) -> int:

@@ -7,7 +7,8 @@ envs). RLlib expects Gymnasium's next-step autoreset, the vector env's default.
 
 :func:`export` writes a trained policy as a directory that :class:`RLlibPolicy` loads without the
 algorithm: the RLModule, the MeanStdFilter statistics of the observations (RLlib's
-env-to-module connector, merged over the EnvRunners), the action space and the config it was
+env-to-module connector, merged over the EnvRunners), the reward normalisation's statistics when
+training normalised rewards (``reward_statistics.json``), the action space and the config it was
 trained with. ``training/benchmark.py --policy DIR`` and ``training/train.py``'s evaluation use
 it through :meth:`RLlibPolicy.predict` (the SB3 signature).
 """
@@ -29,13 +30,55 @@ FORMAT = {"format": "tendon_env-rllib-policy", "version": 1}
 MARKER = "rllib_policy.json"
 
 
-def _create(ctx: Any) -> gym.Env | PinchVectorEnv:
-    """RLlib's env creator: the vector env when RLlib asks for ``num_envs`` envs."""
+#: The env-config key of :func:`_create` that turns reward normalisation on (its discount γ).
+NORMALIZE_REWARD = "normalize_reward_gamma"
+
+
+def _create(ctx: Any) -> gym.Env | gym.vector.VectorEnv:
+    """RLlib's env creator: the vector env when RLlib asks for ``num_envs`` envs. With
+    ``normalize_reward_gamma`` in the env config, rewards are scaled by the running std of the
+    discounted return (Gymnasium's ``NormalizeReward``, as SB3's ``VecNormalize`` does; RLlib's new
+    stack has no reward connector). Each EnvRunner keeps its own statistics."""
     kwargs = dict(ctx)
     num_envs = kwargs.pop("num_envs", None)
+    gamma = kwargs.pop(NORMALIZE_REWARD, None)
     if num_envs is None:
-        return gym.make(ENV_ID, **kwargs)
-    return PinchVectorEnv(int(num_envs), **kwargs)
+        env = gym.make(ENV_ID, **kwargs)
+        return env if gamma is None else gym.wrappers.NormalizeReward(env, gamma=float(gamma))
+    venv = PinchVectorEnv(int(num_envs), **kwargs)
+    return venv if gamma is None else gym.wrappers.vector.NormalizeReward(venv, gamma=float(gamma))
+
+
+def _return_rms(runner: Any) -> tuple[float, float, float] | None:
+    """(mean, var, count) of the discounted-return statistics of an EnvRunner's env, or None."""
+    env = getattr(runner, "env", None)
+    while env is not None:
+        rms = getattr(env, "return_rms", None)
+        if rms is not None:
+            return float(np.squeeze(rms.mean)), float(np.squeeze(rms.var)), float(rms.count)
+        env = getattr(env, "env", None)
+    return None
+
+
+def reward_statistics(algo: Any) -> dict[str, Any] | None:
+    """The reward normalisation's statistics of every EnvRunner, and their merge (the running
+    std that scaled the rewards the learner saw), or None without reward normalisation."""
+    from gymnasium.wrappers.utils import RunningMeanStd
+
+    per_runner = [s for s in algo.env_runner_group.foreach_env_runner(_return_rms) if s is not None]
+    if not per_runner:
+        return None
+    merged = RunningMeanStd(shape=())
+    merged.count = 0.0
+    for mean, var, count in per_runner:
+        merged.update_from_moments(np.float64(mean), np.float64(var), count)
+    return {
+        "return_mean": float(merged.mean),
+        "return_var": float(merged.var),
+        "count": float(merged.count),
+        "reward_scale": float(1.0 / np.sqrt(merged.var + 1e-8)),
+        "per_env_runner": [{"return_mean": m, "return_var": v, "count": c} for m, v, c in per_runner],
+    }
 
 
 def register() -> str:
@@ -72,6 +115,9 @@ def export(algo: Any, out: str | Path, config: dict[str, Any]) -> Path:
         pickle.dump(None if filt is None else next(iter(filt._filters.values())), f)
     with open(out / "spaces.pkl", "wb") as f:
         pickle.dump((module.observation_space, module.action_space), f)
+    rewards = reward_statistics(algo)
+    if rewards is not None:  # what training scaled its rewards by; acting does not need it
+        (out / "reward_statistics.json").write_text(json.dumps(rewards, indent=1))
     import yaml
 
     (out / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
