@@ -136,6 +136,7 @@ class DevTools:
         os.close(to_browser)
         os.close(from_browser)
         self._buffer, self._id = b"", 0
+        self._session: str | None = None  # browser-level commands until a page is attached
         target = self.send("Target.createTarget", url="about:blank")["targetId"]
         self._session = self.send("Target.attachToTarget", targetId=target, flatten=True)["sessionId"]
         self.send("Emulation.setDeviceMetricsOverride", width=width, height=height, deviceScaleFactor=1, mobile=False)
@@ -144,7 +145,7 @@ class DevTools:
         """One command (on the page once attached); its result, events skipped."""
         self._id += 1
         message: dict = {"id": self._id, "method": method, "params": params}
-        if getattr(self, "_session", None):
+        if self._session is not None:
             message["sessionId"] = self._session
         os.write(self._to_browser, json.dumps(message).encode() + b"\0")
         deadline = time.monotonic() + self.timeout_s
