@@ -30,3 +30,30 @@ def test_the_actor_ignores_the_privileged_block_and_the_critic_reads_it(tmp_path
     assert np.array_equal(back.predict(obs, deterministic=True)[0], model.predict(obs, deterministic=True)[0])
     with pytest.raises(TypeError, match="dict"):
         PPO(AsymmetricActorCriticPolicy, TendonVecEnv(1), device="cpu")
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"policy": "transformer"}, "policy must be one of"),
+        ({"policy": "asymmetric", "algo": "sac"}, "needs algo ppo"),
+        ({"policy": "asymmetric", "env_kwargs": {"observation_mode": "flat"}}, "observation_mode 'dict'"),
+    ],
+)
+def test_train_rejects_bad_policy_choices_naming_them(tmp_path, change, message) -> None:
+    import sys
+    from pathlib import Path
+
+    import yaml
+
+    training = Path(__file__).resolve().parents[1] / "training"
+    cfg = {**yaml.safe_load((training / "configs" / "tiny_residual.yaml").read_text()), **change}
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump(cfg))
+    sys.path.insert(0, str(training))
+    try:
+        from train import load_config
+
+        with pytest.raises(SystemExit, match=message):
+            load_config(tmp_path / "c.yaml")
+    finally:
+        sys.path.remove(str(training))

@@ -155,6 +155,48 @@ def test_a_zero_residual_with_filtered_observations_is_still_the_scripted_grasp(
     assert differs  # the agent did see filtered observations
 
 
+@settings(max_examples=30, deadline=None)
+@given(
+    k=st.integers(2, 6),
+    starts=st.lists(st.booleans(), min_size=1, max_size=12),
+    seed=st.integers(0, 2**16),
+)
+def test_history_shows_the_last_k_frames_newest_first_restarting_with_each_episode(k, starts, seed) -> None:
+    """Frame j at step t is the single-frame observation of step t − j, or the episode's first one
+    where the episode is younger than j steps; with history 1 it is the single frame itself."""
+    one, hist = Residual(scale=0.5), Residual(scale=0.5, history=k)
+    width = max(s.stop for s in one.base.layout.values())
+    rng = np.random.default_rng(seed)
+    s1 = sk = None
+    frames: list[np.ndarray] = []  # the single-frame observations of the current episode
+    for t, start in enumerate([True, *starts]):
+        o = rng.normal(0, 1, (1, width)).astype(np.float32)
+        a1, s1 = one.observe(o, s1, np.array([start]))
+        ak, sk = hist.observe(o, sk, np.array([start]))
+        frames = [a1[0]] if start else [*frames, a1[0]]
+        assert ak.shape == (1, k * a1.shape[1])
+        want = [frames[max(len(frames) - 1 - j, 0)] for j in range(k)]
+        np.testing.assert_array_equal(ak[0], np.concatenate(want), err_msg=f"step {t}")
+
+
+def test_the_history_space_and_layout_repeat_the_frame() -> None:
+    env = ResidualVecEnv(TendonVecEnv(2, num_threads=1, tier="sensing"), history=3)
+    frame = ResidualVecEnv(TendonVecEnv(2, num_threads=1, tier="sensing")).observation_space
+    assert env.observation_space.shape == (3 * frame.shape[0],)
+    np.testing.assert_array_equal(env.observation_space.low, np.tile(frame.low, 3))
+    assert env.observation_layout["history"] == slice(frame.shape[0], 3 * frame.shape[0])
+    obs = env.reset()
+    for _ in range(5):
+        assert all(env.observation_space.contains(o) for o in obs)
+        obs, *_ = env.step(np.zeros((2, 6), np.float32))
+
+
+@pytest.mark.parametrize("history", [0, -1, 1.5, True, "3"])
+def test_bad_histories_are_refused(history) -> None:
+    with pytest.raises(ValueError, match="residual history"):
+        Residual(history=history)
+
+
 @pytest.mark.parametrize("obs_filter", [0.0, -0.5, 1.5, float("nan"), "x"])
 def test_bad_observation_filters_are_refused(obs_filter) -> None:
     with pytest.raises(ValueError, match="obs_filter"):
@@ -216,7 +258,9 @@ def test_train_a_residual_policy_and_benchmark_it(tmp_path) -> None:
     try:
         from benchmark import Policy
 
-        assert Policy(str(out / "best"))._residual.smoothing == 0.9  # the benchmark deploys behind deploy_smoothing
+        deployed = Policy(str(out / "best"))
+        assert deployed._residual.smoothing == 0.9  # the benchmark deploys behind deploy_smoothing
+        assert deployed._residual.history == 3 and deployed._asymmetric  # the tiny config's memory and critic
     finally:
         sys.path.remove(str(ROOT / "training"))
 

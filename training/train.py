@@ -11,7 +11,10 @@ network is small and the simulation's rayon pool wants the cores) and ``residual
 ``{scale: s, during: all | hold, smoothing: β, obs_filter: α, deploy_smoothing: β'}``: the
 policy learns a correction of at most ``s`` per action component on top of the scripted grasp,
 in every phase or only while it holds, low-passed with β (β' when evaluated and deployed, if
-given), from observations low-passed with α, ``tendon_env.residual``).
+given), from observations low-passed with α, seeing its last k observations with
+``history: k``, ``tendon_env.residual``) and ``policy`` (``mlp``, SB3's ``MlpPolicy``, the
+default; or ``asymmetric``: :class:`tendon_env.asymmetric.AsymmetricActorCriticPolicy`, the critic
+also reading the privileged block, the env in ``observation_mode="dict"``; PPO only).
 
 Writes into ``--out``: ``config.yaml`` (as run), ``model.zip`` + ``vecnormalize.pkl`` (final),
 ``best/`` (best evaluation: model, statistics and config, loadable by benchmark.py),
@@ -37,6 +40,7 @@ from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
+from tendon_env.asymmetric import AsymmetricActorCriticPolicy
 from tendon_env.residual import CONFIG_KEYS as RESIDUAL_KEYS
 from tendon_env.residual import Residual, ResidualVecEnv, residual_kwargs
 from tendon_env.sb3 import TendonVecEnv
@@ -55,7 +59,10 @@ KEYS = {
     "checkpoint_every_steps",
     "torch_threads",
     "residual",
+    "policy",
 }
+#: The ``policy`` key's choices: SB3's policy of each.
+POLICIES = {"mlp": "MlpPolicy", "asymmetric": AsymmetricActorCriticPolicy}
 
 
 Report = Callable[[int, float, float], None]
@@ -94,6 +101,13 @@ def load_config(path: Path) -> dict[str, Any]:
                 raise SystemExit(f"{path}: {'residual deploy_smoothing: ' if deploy else ''}{e}") from None
     if cfg.get("algo") not in ALGOS:
         raise SystemExit(f"{path}: algo must be one of {sorted(ALGOS)}, got {cfg.get('algo')!r}")
+    policy = cfg.get("policy", "mlp")
+    if policy not in POLICIES:
+        raise SystemExit(f"{path}: policy must be one of {sorted(POLICIES)}, got {policy!r}")
+    if policy == "asymmetric" and cfg["algo"] != "ppo":
+        raise SystemExit(f"{path}: policy asymmetric needs algo ppo (an actor–critic), got {cfg['algo']!r}")
+    if policy == "asymmetric" and cfg.get("env_kwargs", {}).get("observation_mode", "dict") != "dict":
+        raise SystemExit(f"{path}: policy asymmetric reads observation_mode 'dict'; drop env_kwargs.observation_mode")
     return cfg
 
 
@@ -206,7 +220,10 @@ def plot_curve(out: Path) -> None:
 
 def make_env(cfg: dict[str, Any], n_envs: int, deploy: bool = False) -> VecMonitor:
     """The training env (``deploy``: the evaluation env, with the residual's deployment filter)."""
-    env: VecEnv = TendonVecEnv(n_envs, num_threads=cfg.get("num_threads", 0), **cfg.get("env_kwargs", {}))
+    kwargs = dict(cfg.get("env_kwargs", {}))
+    if cfg.get("policy") == "asymmetric":  # the critic's privileged block
+        kwargs["observation_mode"] = "dict"
+    env: VecEnv = TendonVecEnv(n_envs, num_threads=cfg.get("num_threads", 0), **kwargs)
     if cfg.get("residual") is not None:
         env = ResidualVecEnv(env, **residual_kwargs(cfg["residual"], deploy))
     return VecMonitor(env)
@@ -250,7 +267,7 @@ def train(
         env = VecNormalize(env, **norm)
         env.seed(cfg["seed"])
         model = algo(
-            "MlpPolicy",
+            POLICIES[cfg.get("policy", "mlp")],
             env,
             seed=cfg["seed"],
             device="cpu",

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.policies import MultiInputActorCriticPolicy
@@ -55,3 +56,10 @@ class AsymmetricActorCriticPolicy(MultiInputActorCriticPolicy):
         super().__init__(observation_space, action_space, lr_schedule, **kwargs)
         # Parameterless views: swapping the actor's after the optimizer was built loses nothing.
         self.pi_features_extractor = self.features_extractor = ActorView(observation_space)
+
+
+def actor_input(obs: np.ndarray, space: spaces.Dict) -> dict[str, np.ndarray]:
+    """What a deployed asymmetric policy is fed: its observations (N, n) and zeros for the
+    privileged block that only its critic read in training (the actor never reads it)."""
+    obs = np.asarray(obs, np.float32)
+    return {"observation": obs, "privileged": np.zeros((len(obs), *space["privileged"].shape), np.float32)}

@@ -21,6 +21,11 @@ residual *is* the scripted grasp, bit for bit.
 observation mode: of a dict observation (``observation_mode="dict"``) the base and the agent's
 augmented observation read the ``"observation"`` part, and the privileged block passes through
 unchanged (``{"observation": augmented, "privileged": block}``: for an asymmetric critic).
+
+``history`` k gives the agent memory: it observes its last k augmented observations, newest
+first (an episode's first one repeated until k have been seen). Each carries the env's
+``previous_action``, so the history holds the last k actions too: what a policy needs to infer the
+sensing and action latencies that ``hard`` draws (up to 5 steps together).
 """
 
 from __future__ import annotations
@@ -57,6 +62,7 @@ class Residual:
         obs_filter: α in (0, 1], the weight of the newest observation in the low-pass of the
             env observation the agent sees, ōₜ = α oₜ + (1 − α) ōₜ₋₁ (ō = o at an episode's
             start; 1: none); the base always reads the raw observation [1].
+        history: how many of its last augmented observations the agent sees, newest first (≥ 1).
     """
 
     def __init__(
@@ -66,6 +72,7 @@ class Residual:
         during: str = "all",
         smoothing: float = 0.0,
         obs_filter: float = 1.0,
+        history: int = 1,
     ) -> None:
         if during not in ("all", "hold"):
             raise ValueError(f"residual during must be 'all' or 'hold', got {during!r}")
@@ -73,7 +80,10 @@ class Residual:
             raise ValueError(f"residual smoothing must be a number in [0, 1), got {smoothing!r}")
         if not (isinstance(obs_filter, (int, float)) and 0.0 < obs_filter <= 1.0):
             raise ValueError(f"residual obs_filter must be a number in (0, 1], got {obs_filter!r}")
+        if isinstance(history, bool) or not isinstance(history, int) or history < 1:
+            raise ValueError(f"residual history must be an integer ≥ 1, got {history!r}")
         self.during, self.smoothing, self.obs_filter = during, float(smoothing), float(obs_filter)
+        self.history = history
         try:
             s = np.asarray(scale, dtype=np.float64)
         except (TypeError, ValueError):
@@ -88,7 +98,7 @@ class Residual:
         self, obs: np.ndarray, state: dict[str, np.ndarray] | None, starts: np.ndarray
     ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Runs the base on observations (N, obs_len) (``starts``: envs whose episode began) and
-        returns the agent's observations (N, obs_len + 7) and the new state (of dict
+        returns the agent's observations (N, history · (obs_len + 7)) and the new state (of dict
         observations: the agent's under ``"observation"``, the privileged block as it came)."""
         if isinstance(obs, dict):
             aug, state = self.observe(obs["observation"], state, starts)
@@ -105,7 +115,15 @@ class Residual:
             state["obs"] = np.where(start[:, None], o, a * o + (np.float32(1.0) - a) * state.get("obs", o))
         else:
             state["obs"] = o
-        return self.augment(state), state
+        aug = self.augment(state)
+        if self.history == 1:
+            return aug, state
+        if "history" not in state:
+            state["history"] = np.repeat(aug[:, None], self.history, axis=1)
+        frames = np.concatenate([aug[:, None], state["history"][:, :-1]], axis=1)
+        frames[start] = aug[start, None]
+        state["history"] = frames
+        return frames.reshape(len(aug), -1), state
 
     @staticmethod
     def augment(state: dict[str, np.ndarray]) -> np.ndarray:
@@ -125,23 +143,25 @@ class Residual:
         state["residual"] = r.astype(np.float32)
         return np.clip(state["base_action"] + self.scale * r, -1.0, 1.0).astype(np.float32)
 
-    @staticmethod
-    def observation_space(space: spaces.Space) -> spaces.Space:
+    def observation_space(self, space: spaces.Space) -> spaces.Space:
         """The agent's observation space, given the env's (a Box, or a Dict of two in dict mode)."""
         if isinstance(space, spaces.Dict):
-            inner = Residual.observation_space(space["observation"])
+            inner = self.observation_space(space["observation"])
             return spaces.Dict({"observation": inner, "privileged": space["privileged"]})
         assert isinstance(space, spaces.Box)
         low, high = _extra_bounds()
-        return spaces.Box(np.concatenate([space.low, low]), np.concatenate([space.high, high]), dtype=np.float32)
+        low, high = np.concatenate([space.low, low]), np.concatenate([space.high, high])
+        return spaces.Box(np.tile(low, self.history), np.tile(high, self.history), dtype=np.float32)
 
-    @staticmethod
-    def layout(layout: dict[str, slice]) -> dict[str, slice]:
-        """The agent's observation layout, given the env's."""
+    def layout(self, layout: dict[str, slice]) -> dict[str, slice]:
+        """The agent's observation layout, given the env's: the newest frame's fields by name, the
+        older frames together under ``"history"``."""
         out, at = dict(layout), max(s.stop for s in layout.values())
         for name, k, _, _ in EXTRA_FIELDS:
             out[name] = slice(at, at + k)
             at += k
+        if self.history > 1:
+            out["history"] = slice(at, at * self.history)
         return out
 
 
@@ -152,7 +172,7 @@ def _extra_bounds() -> tuple[np.ndarray, np.ndarray]:
 
 
 #: The keys of a training config's ``residual`` mapping (training/train.py).
-CONFIG_KEYS = ("scale", "during", "smoothing", "obs_filter", "deploy_smoothing")
+CONFIG_KEYS = ("scale", "during", "smoothing", "obs_filter", "history", "deploy_smoothing")
 
 
 def residual_kwargs(config: dict[str, Any], deploy: bool) -> dict[str, Any]:
@@ -178,17 +198,19 @@ class ResidualVecEnv(VecEnvWrapper):
     """
 
     def __init__(self, venv: VecEnv, **residual: Any) -> None:
-        """``residual``: :class:`Residual`'s keyword arguments (scale, during, smoothing, obs_filter)."""
+        """``residual``: :class:`Residual`'s keyword arguments (scale, during, smoothing, obs_filter, history)."""
         self.residual = Residual(venv, **residual)
         super().__init__(
-            venv, observation_space=Residual.observation_space(venv.observation_space), action_space=venv.action_space
+            venv,
+            observation_space=self.residual.observation_space(venv.observation_space),
+            action_space=venv.action_space,
         )
         self._state: dict[str, np.ndarray] | None = None
 
     @property
     def observation_layout(self) -> dict[str, slice]:
         """Name → slice of each field of the agent's observation."""
-        return Residual.layout(self.venv.observation_layout)
+        return self.residual.layout(self.venv.observation_layout)
 
     def reset(self) -> VecEnvObs:
         obs = self.venv.reset()

@@ -31,6 +31,7 @@ class Policy:
         self.observation_mode = "flat"
         self._scripted, self._model, self._norm, self._random = None, None, None, False
         self._residual: Any = None  # tendon_env.residual.Residual of a residual policy
+        self._asymmetric = False  # an asymmetric actor–critic: fed zeros for its critic's block
         self._inner: Policy | None = None  # the policy a privileged one feeds the true observation
         if spec == "oracle":
             from tendon_env.oracle import PrivilegedPinch
@@ -77,6 +78,7 @@ class Policy:
         self._model = (SAC if algo == "sac" else PPO).load(root / "model.zip", device="cpu")
         with open(root / "vecnormalize.pkl", "rb") as f:
             self._norm = pickle.load(f)
+        self._asymmetric = cfg.get("policy") == "asymmetric"
         if cfg.get("residual") is not None:  # a correction on top of the scripted grasp
             from tendon_env.residual import Residual, residual_kwargs
 
@@ -105,9 +107,16 @@ class Policy:
             return np.stack([r.uniform(-1.0, 1.0, n) for r in rngs]).astype(np.float32), rngs
         if self._residual is not None:
             aug, state = self._residual.observe(obs, state, starts)
-            residual, _ = self._model.predict(self._norm.normalize_obs(aug), deterministic=True)
-            return self._residual.act(residual, state), state
+            return self._residual.act(self._predict(aug), state), state
+        return self._predict(obs), None
+
+    def _predict(self, obs: np.ndarray) -> np.ndarray:
+        """The network's deterministic action on (normalised) observations."""
+        if self._asymmetric:
+            from tendon_env.asymmetric import actor_input
+
+            obs = actor_input(obs, self._model.observation_space)
         action, _ = self._model.predict(
             obs if self._norm is None else self._norm.normalize_obs(obs), deterministic=True
         )
-        return action, None
+        return action
