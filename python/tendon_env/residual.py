@@ -212,6 +212,13 @@ class ResidualVecEnv(VecEnvWrapper):
         """Name → slice of each field of the agent's observation."""
         return self.residual.layout(self.venv.observation_layout)
 
+    @property
+    def base_action(self) -> np.ndarray:
+        """The scripted grasp's action (N, 6) on the current observations (after a reset or step)."""
+        if self._state is None:
+            raise RuntimeError("reset() the residual env first")
+        return self._state["base_action"]
+
     def reset(self) -> VecEnvObs:
         obs = self.venv.reset()
         aug, self._state = self.residual.observe(obs, None, np.ones(self.num_envs, bool))
