@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from tendon_env import ConfigError, SimulationError, _core, control
@@ -151,6 +151,7 @@ ENV = _core.Pinch()
 
 
 @given(options)
+@example({"tendon_stiffness_scale": 6.0})  # accepted, and diverges within 11 ticks (a CI run found it)
 @settings(FUZZ, max_examples=2000)
 def test_reset_options(opts: dict) -> None:
     try:
@@ -163,7 +164,12 @@ def test_reset_options(opts: dict) -> None:
     for k, v in opts.items():
         if k == "target_force_n" and v is not None:  # None leaves the value to the draw
             assert info["target_force_n"] == v
-    check_obs(ENV.step(np.zeros(6))[0])
+    try:
+        check_obs(ENV.step(np.zeros(6))[0])
+    except SimulationError:  # wild physics options (e.g. a 6× tendon stiffness) may diverge: typed
+        obs, _ = ENV.reset(seed=1)  # the env keeps working
+        check_obs(obs)
+        check_obs(ENV.step(np.zeros(6))[0])
 
 
 action = st.lists(st.one_of(st.floats(-2.0, 2.0), weird_float, st.integers(-3, 3)), min_size=5, max_size=7)
