@@ -7,8 +7,8 @@ The teacher is any privileged policy of the benchmark (``oracle``:
 observation). The student is the actor of an SB3 PPO residual policy with an asymmetric critic
 (``train.py``'s ``policy: asymmetric`` and ``residual`` keys): it acts on the residual's
 observation — the sensed observation, the scripted action and phase, ``history`` frames of them —
-so it deploys where the teacher cannot, and ``train.py --resume``-style PPO fine-tuning and
-``benchmark.py --policy`` take its output unchanged.
+so it deploys where the teacher cannot; ``benchmark.py --policy`` takes its output unchanged
+(PPO fine-tuning from it is not wired into ``train.py`` yet).
 
 DAgger (Ross, Gordon and Bagnell, 2011): in iteration i the envs run for ``steps_per_iteration``
 steps, each env at each step executing the teacher's action with probability βᵢ = β₀·decayⁱ and
