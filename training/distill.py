@@ -100,6 +100,14 @@ def student_config(cfg: dict[str, Any]) -> dict[str, Any]:
     }
 
 
+def student_env(cfg: dict[str, Any], n_envs: int, deploy: bool = False) -> VecNormalize:
+    """The student's env (``deploy``: the evaluation env, its statistics frozen): the residual
+    env in dict mode, only the student's observation normalised (the teacher reads the block raw)."""
+    norm = {**cfg.get("normalize", {}), "norm_reward": False}
+    env = make_env(student_config(cfg), n_envs, deploy=deploy)
+    return VecNormalize(env, training=not deploy, norm_obs_keys=["observation"], **norm)
+
+
 def labels(teacher_action: np.ndarray, base_action: np.ndarray, scale: np.ndarray) -> np.ndarray:
     """The residual that moves the scripted action onto the teacher's: r* (module docstring)."""
     return np.clip((teacher_action - base_action) / scale, -1.0, 1.0).astype(np.float32)
@@ -114,8 +122,7 @@ class Dagger:
         torch.set_num_threads(int(cfg.get("torch_threads", 1)))
         self.rng = np.random.default_rng(cfg["seed"])
         scfg = student_config(cfg)
-        norm = {**cfg.get("normalize", {}), "norm_reward": False}
-        self.env = VecNormalize(make_env(scfg, cfg["n_envs"]), norm_obs_keys=["observation"], **norm)
+        self.env = student_env(cfg, cfg["n_envs"])
         self.env.seed(cfg["seed"])
         self.model = PPO(
             AsymmetricActorCriticPolicy, self.env, seed=cfg["seed"], device="cpu", verbose=0, **scfg["hyperparams"]
@@ -185,13 +192,7 @@ def run(cfg: dict[str, Any], out: Path) -> Dagger:
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.yaml").write_text(yaml.safe_dump(student_config(cfg), sort_keys=False))
     loop, ev = Dagger(cfg), cfg.get("eval", {})
-    norm = {**cfg.get("normalize", {}), "norm_reward": False}
-    eval_env = VecNormalize(
-        make_env(student_config(cfg), min(16, ev.get("episodes", 32)), deploy=True),
-        training=False,
-        norm_obs_keys=["observation"],
-        **norm,
-    )
+    eval_env = student_env(cfg, min(16, ev.get("episodes", 32)), deploy=True)
     start, best = time.time(), -np.inf
     with (out / "dagger.csv").open("w", newline="") as f:
         w = csv.writer(f)
