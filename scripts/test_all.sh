@@ -3,6 +3,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo fmt --all --check   # rustfmt.toml
+bash scripts/vendor_rapier.sh --check   # vendor/rapier3d-f64 = published rapier + patches/rapier/
 python3 scripts/fn_length.py 80   # no function over 80 lines (Rust src/examples, Python)
 cargo clippy --workspace --all-targets --locked -- -D warnings
 cargo test --workspace --release --locked

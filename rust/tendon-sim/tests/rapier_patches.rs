@@ -1,0 +1,73 @@
+//! Guards of the rapier patch set (patches/rapier/): where a patch's fast path must not apply,
+//! the patched rapier does what the published one does.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
+
+use rapier3d_f64::prelude::*;
+use tendon_sim::scene::{self, World};
+use tendon_sim::SimParams;
+
+fn world() -> (World, scene::Handles) {
+    let p = SimParams::default();
+    scene::build(&p.scene, &p.core.geometry, &p.timing).unwrap()
+}
+
+/// Every link body's pose and velocity, bit for bit.
+fn state(w: &World, h: &scene::Handles) -> Vec<u64> {
+    let mut out = Vec::new();
+    for b in h.links.iter().chain([&h.object]) {
+        let rb = &w.bodies[*b];
+        let p = rb.position();
+        for v in [p.translation.to_array(), rb.linvel().to_array(), rb.angvel().to_array()] {
+            out.extend(v.iter().map(|x| x.to_bits()));
+        }
+        out.extend(p.rotation.to_array().iter().map(|x| x.to_bits()));
+    }
+    out
+}
+
+/// Patch 0001 skips the start-of-step forward kinematics when nothing changed. Joint coordinates
+/// changed between steps (here: a displacement of every joint) must still reach the step: it
+/// must equal the step of a world whose forward kinematics was run by hand after the same change.
+#[test]
+fn joint_coordinates_changed_between_steps_reach_the_next_step() {
+    let mut pipeline = PhysicsPipeline::new();
+    let (mut a, h) = world();
+    for _ in 0..20 {
+        a.step(&mut pipeline);
+    }
+    let mut b = a.clone();
+    let disp = [0.05, -0.1, 0.2, 0.15];
+    let (mb, _) = a.multibody_joints.get_mut(h.joints[0]).unwrap();
+    mb.apply_displacements(&disp);
+    let (mb, _) = b.multibody_joints.get_mut(h.joints[0]).unwrap();
+    mb.apply_displacements(&disp);
+    mb.forward_kinematics(&b.bodies, true);
+    mb.update_rigid_bodies(&mut b.bodies, true);
+    let before = state(&a, &h);
+    let (mut pa, mut pb) = (PhysicsPipeline::new(), PhysicsPipeline::new());
+    for _ in 0..5 {
+        a.step(&mut pa);
+        b.step(&mut pb);
+        assert_eq!(state(&a, &h), state(&b, &h));
+    }
+    assert_ne!(state(&a, &h), before, "the displaced joints moved the links");
+}
+
+/// A link body's pose set by the user between steps is overwritten by forward kinematics in
+/// rapier (the multibody's joint coordinates are the state): so it is with the patch.
+#[test]
+fn a_link_pose_set_by_the_user_is_overridden_by_the_joint_coordinates() {
+    let mut pipeline = PhysicsPipeline::new();
+    let (mut a, h) = world();
+    for _ in 0..20 {
+        a.step(&mut pipeline);
+    }
+    let mut b = a.clone();
+    let (mut pa, mut pb) = (PhysicsPipeline::new(), PhysicsPipeline::new());
+    let moved = *a.bodies[h.links[2]].position() * Pose::translation(0.01, 0.0, 0.0);
+    a.bodies[h.links[2]].set_position(moved, true);
+    a.step(&mut pa);
+    b.step(&mut pb);
+    assert_eq!(state(&a, &h), state(&b, &h));
+}
