@@ -71,3 +71,43 @@ fn a_link_pose_set_by_the_user_is_overridden_by_the_joint_coordinates() {
     b.step(&mut pb);
     assert_eq!(state(&a, &h), state(&b, &h));
 }
+
+/// Patch 0002 builds the mass matrix from each link's leading jacobian columns. It must still be
+/// M = Σᵢ Jᵢᵀ Mᵢ Jᵢ + armature over the links with the full jacobians: compared through rapier's
+/// diag(M⁻¹) (`dof_inverse_inertia`) in a flexed, moving posture.
+#[test]
+fn the_mass_matrix_is_the_sum_over_the_links_of_jt_m_j() {
+    let (mut w, h) = world();
+    let (mb, _) = w.multibody_joints.get_mut(h.joints[0]).unwrap();
+    mb.apply_displacements(&[0.1, 0.4, 0.6, 0.3]);
+    let mut pipeline = PhysicsPipeline::new();
+    for _ in 0..30 {
+        w.step(&mut pipeline);
+    }
+    let (mb, _) = w.multibody_joints.get_mut(h.joints[0]).unwrap();
+    let got = mb.dof_inverse_inertia(&w.bodies);
+    let n = got.len();
+    assert_eq!(n, 4);
+    let mut m = nalgebra::DMatrix::<f64>::zeros(n, n);
+    for (i, link) in mb.links().enumerate() {
+        let mp = w.bodies[link.rigid_body_handle()].mass_properties();
+        let (mass, ii) = (mp.effective_mass(), mp.effective_angular_inertia());
+        let inertia = [[ii.m11, ii.m12, ii.m13], [ii.m12, ii.m22, ii.m23], [ii.m13, ii.m23, ii.m33]];
+        let mut mi = nalgebra::Matrix6::<f64>::zeros();
+        for r in 0..3 {
+            mi[(r, r)] = mass[r];
+            for c in 0..3 {
+                mi[(3 + r, 3 + c)] = inertia[r][c];
+            }
+        }
+        let j = mb.body_jacobian(i);
+        m += j.transpose() * mi * j;
+    }
+    for k in 0..n {
+        m[(k, k)] += mb.armature()[k];
+    }
+    let want = m.try_inverse().unwrap().diagonal();
+    for k in 0..n {
+        assert!((got[k] - want[k]).abs() <= 1e-9 * want[k].abs(), "dof {k}: {} vs {}", got[k], want[k]);
+    }
+}
