@@ -77,7 +77,10 @@ def python_loop(n: int, seconds: float) -> float:
 
     def step():
         for i, e in enumerate(envs):
-            _, _, term, _, _ = e.step(rng.uniform(-1, 1, 6))
+            try:
+                _, _, term, _, _ = e.step(rng.uniform(-1, 1, 6))
+            except tendon_env.SimulationError:  # a single env raises where the native one truncates
+                term = True
             steps[i] += 1
             if term or steps[i] >= 250:
                 e.reset()
