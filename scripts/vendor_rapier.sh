@@ -45,12 +45,6 @@ EOF
 cp -r "$tmp/registry/$crate-$version" "$tmp/a"
 rm "$tmp/a/.cargo-checksum.json"
 
-if [ "$mode" = --diff ]; then  # published + the patches so far, against the working tree
-    for p in patches/rapier/*.patch; do [ -e "$p" ] && patch -d "$tmp/a" -p1 -s --no-backup-if-mismatch <"$p"; done
-    cp -r "$dest" "$tmp/b"
-    (cd "$tmp" && diff -ruN a b | sed -E 's/^(---|[+]{3}) ([^\t]+)\t.*/\1 \2/') || true
-    exit 0
-fi
 for p in patches/rapier/*.patch; do
     [ -e "$p" ] || continue
     patch -d "$tmp/a" -p1 -s --forward --no-backup-if-mismatch <"$p" || {
@@ -58,6 +52,11 @@ for p in patches/rapier/*.patch; do
         exit 1
     }
 done
+if [ "$mode" = --diff ]; then  # published + the patches so far, against the working tree
+    cp -r "$dest" "$tmp/b"
+    (cd "$tmp" && diff -ruN a b | sed -E 's/^(---|[+]{3}) ([^\t]+)\t.*/\1 \2/') || true
+    exit 0
+fi
 if [ "$mode" = --check ]; then
     if ! diff -r "$tmp/a" "$dest" >"$tmp/check.txt"; then
         cat "$tmp/check.txt" >&2

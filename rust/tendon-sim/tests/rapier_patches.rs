@@ -12,6 +12,16 @@ fn world() -> (World, scene::Handles) {
     scene::build(&p.scene, &p.core.geometry, &p.timing).unwrap()
 }
 
+/// The nominal world after `steps` physics steps.
+fn stepped(steps: usize) -> (World, scene::Handles) {
+    let (mut w, h) = world();
+    let mut pipeline = PhysicsPipeline::new();
+    for _ in 0..steps {
+        w.step(&mut pipeline);
+    }
+    (w, h)
+}
+
 /// Every link body's pose and velocity, bit for bit.
 fn state(w: &World, h: &scene::Handles) -> Vec<u64> {
     let mut out = Vec::new();
@@ -31,11 +41,7 @@ fn state(w: &World, h: &scene::Handles) -> Vec<u64> {
 /// must equal the step of a world whose forward kinematics was run by hand after the same change.
 #[test]
 fn joint_coordinates_changed_between_steps_reach_the_next_step() {
-    let mut pipeline = PhysicsPipeline::new();
-    let (mut a, h) = world();
-    for _ in 0..20 {
-        a.step(&mut pipeline);
-    }
+    let (mut a, h) = stepped(20);
     let mut b = a.clone();
     let disp = [0.05, -0.1, 0.2, 0.15];
     let (mb, _) = a.multibody_joints.get_mut(h.joints[0]).unwrap();
@@ -58,11 +64,7 @@ fn joint_coordinates_changed_between_steps_reach_the_next_step() {
 /// rapier (the multibody's joint coordinates are the state): so it is with the patch.
 #[test]
 fn a_link_pose_set_by_the_user_is_overridden_by_the_joint_coordinates() {
-    let mut pipeline = PhysicsPipeline::new();
-    let (mut a, h) = world();
-    for _ in 0..20 {
-        a.step(&mut pipeline);
-    }
+    let (mut a, h) = stepped(20);
     let mut b = a.clone();
     let (mut pa, mut pb) = (PhysicsPipeline::new(), PhysicsPipeline::new());
     let moved = *a.bodies[h.links[2]].position() * Pose::translation(0.01, 0.0, 0.0);
