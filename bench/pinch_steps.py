@@ -1,14 +1,17 @@
 """Single-env ``Pinch-v1`` throughput with random actions, and the share of step time spent in
 Python (everything outside the Rust calls: the one ``step`` call per step and the resets).
 
-    python bench/pinch_steps.py [--steps N] [--repeats K]
+    python bench/pinch_steps.py [--steps N] [--repeats K] [--sim-params JSON]
 
-Prints the median over K repeats of N steps each (resets included, as in training).
+Prints the median over K repeats of N steps each (resets included, as in training). ``--sim-params``
+passes tendon-sim parameters, e.g. the 500 Hz physics of ``bench/physics_rate.py``:
+``'{"timing": {"ticks_per_physics_step": 2, "implicit_tendon_springs": true}}'``.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
 import time
 
@@ -40,8 +43,9 @@ class _Timed:
         return getattr(self._task, name)
 
 
-def run(steps: int, seed: int) -> tuple[float, float]:
-    env = gym.make("tendon_env/Pinch-v1").unwrapped  # no checker wrappers: what a trainer sees
+def run(steps: int, seed: int, sim_params: dict | None = None) -> tuple[float, float]:
+    # No checker wrappers: what a trainer sees.
+    env = gym.make("tendon_env/Pinch-v1", sim_params=sim_params).unwrapped
     timed = _Timed(env._env)
     env._env = timed
     rng = np.random.default_rng(seed)
@@ -64,11 +68,13 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--steps", type=int, default=2000)
     p.add_argument("--repeats", type=int, default=5)
+    p.add_argument("--sim-params", type=json.loads, default=None, help="tendon-sim parameters (JSON)")
     args = p.parse_args()
-    results = [run(args.steps, seed) for seed in range(args.repeats)]
+    results = [run(args.steps, seed, args.sim_params) for seed in range(args.repeats)]
     sps = statistics.median(r[0] for r in results)
     share = statistics.median(r[1] for r in results)
-    print(f"Pinch-v1, 1 env, random actions, {args.repeats}×{args.steps} steps")
+    extra = f", sim_params {json.dumps(args.sim_params)}" if args.sim_params else ""
+    print(f"Pinch-v1, 1 env, random actions, {args.repeats}×{args.steps} steps{extra}")
     print(f"  env steps/s (median): {sps:8.0f}")
     print(f"  Python share of step time (median): {100 * share:5.1f} %")
     print(f"  per-repeat steps/s: {[round(r[0]) for r in results]}")

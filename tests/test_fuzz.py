@@ -87,6 +87,8 @@ SIM_KEYS = {
     "timing": [
         "ticks_per_step",
         "physics_substeps",
+        "ticks_per_physics_step",
+        "implicit_tendon_springs",
         "solver_iterations",
         "solver_pgs_iterations",
         "static_contact_hz",

@@ -162,6 +162,11 @@ _ARGUMENTS = """## Arguments
     ``render_width``/``render_height``, ``observation_mode`` (``"flat"``, the default, or ``"dict"``)."""
 
 _HISTORY = """## Version history
+    - v1, physics rate: ``sim_params["timing"]`` gains ``ticks_per_physics_step`` (2: rapier at
+      500 Hz, the drive and inner loop still at 1 kHz) and ``implicit_tendon_springs`` (the
+      tendons' joint stiffness made implicit, rapier patch 0003); both off by default, so the
+      default task is bit-identical; ``bench/physics_rate.py`` measures them. Snapshots are
+      format version 5.
     - v1, privileged block: ``observation_mode="dict"`` adds it (``"flat"``, the default, is
       unchanged); snapshots are format version 4 (they keep the mode).
     - v1, one model of an episode: the reset info's ``scene`` names the thumb pad ``pad`` and the

@@ -144,6 +144,17 @@ pub struct TimingParams {
     pub ticks_per_step: usize,
     /// Physics steps per control tick (the spring torques are recomputed every physics step).
     pub physics_substeps: usize,
+    /// Control ticks per physics step: 1 steps rapier every tick (1 kHz); 2 steps it at 500 Hz
+    /// while the motors (33), the series-elastic springs (6) and the inner loop still run every
+    /// tick, the joints extrapolated along q̇ between physics steps and the spring torques
+    /// averaged over each physics step. Must divide `ticks_per_step`; excludes
+    /// `physics_substeps` > 1.
+    pub ticks_per_physics_step: usize,
+    /// Makes the tendons' joint stiffness Rᵀ diag(k) R implicit in rapier's multibody step
+    /// (backward Euler for the tendon–link springs; rapier patch 0003), which keeps the stiff
+    /// tendon–link mode stable at physics steps longer than 1 ms. Off: the spring torques are
+    /// predicted along the step's start velocity only (semi-implicit), stable at 1 ms.
+    pub implicit_tendon_springs: bool,
     /// rapier's `num_solver_iterations` (its internal substeps; each one re-runs the
     /// multibody's forward kinematics and mass matrix). 1 with friction in the bias pass (below)
     /// holds the pinch as well as 2 did without it (scripted sweep 36/40 vs 23/40 held, same
@@ -176,6 +187,8 @@ impl Default for TimingParams {
             control_dt_s: 0.001,
             ticks_per_step: 20,
             physics_substeps: 1,
+            ticks_per_physics_step: 1,
+            implicit_tendon_springs: false,
             solver_iterations: 1,
             solver_pgs_iterations: 2,
             friction_in_bias_pass: true,
@@ -282,7 +295,22 @@ impl SimParams {
         if !o.yaw_rad.is_finite() {
             return Err(invalid("scene.object.yaw_rad", o.yaw_rad, "must be finite"));
         }
-        let t = &self.timing;
+        self.timing.validate()?;
+        let f = &self.failure;
+        check_positive("failure.hard_tendon_force_n", f.hard_tendon_force_n)?;
+        check_positive("failure.joint_limit_excess_rad", f.joint_limit_excess_rad)?;
+        check_positive("failure.max_joint_speed_rad_s", f.max_joint_speed_rad_s)?;
+        Ok(())
+    }
+}
+
+impl TimingParams {
+    /// Checks the clocks and solver settings; the error names the first invalid field.
+    ///
+    /// # Errors
+    /// [`CoreError::InvalidParameter`] naming the field (`timing.…`).
+    pub fn validate(&self) -> Result<(), CoreError> {
+        let t = self;
         check_positive("timing.control_dt_s", t.control_dt_s)?;
         if t.control_dt_s > 0.001 + 1e-12 {
             return Err(invalid("timing.control_dt_s", t.control_dt_s, "control ticks must run at ≥ 1 kHz"));
@@ -290,6 +318,7 @@ impl SimParams {
         for (name, v) in [
             ("timing.ticks_per_step", t.ticks_per_step),
             ("timing.physics_substeps", t.physics_substeps),
+            ("timing.ticks_per_physics_step", t.ticks_per_physics_step),
             ("timing.solver_iterations", t.solver_iterations),
             ("timing.solver_pgs_iterations", t.solver_pgs_iterations),
         ] {
@@ -297,13 +326,18 @@ impl SimParams {
                 return Err(invalid(name, v as f64, "must be in 1..=1000"));
             }
         }
+        let period = t.ticks_per_physics_step;
+        if period > 1 && t.physics_substeps > 1 {
+            let why = "physics steps longer than a tick exclude timing.physics_substeps > 1";
+            return Err(invalid("timing.ticks_per_physics_step", period as f64, why));
+        }
+        if t.ticks_per_step % period != 0 {
+            let why = format!("must divide timing.ticks_per_step ({})", t.ticks_per_step);
+            return Err(invalid("timing.ticks_per_physics_step", period as f64, why));
+        }
         check_positive("timing.static_contact_hz", t.static_contact_hz)?;
         check_positive("timing.contact_hz", t.contact_hz)?;
         check_positive("timing.contact_damping_ratio", t.contact_damping_ratio)?;
-        let f = &self.failure;
-        check_positive("failure.hard_tendon_force_n", f.hard_tendon_force_n)?;
-        check_positive("failure.joint_limit_excess_rad", f.joint_limit_excess_rad)?;
-        check_positive("failure.max_joint_speed_rad_s", f.max_joint_speed_rad_s)?;
         Ok(())
     }
 }

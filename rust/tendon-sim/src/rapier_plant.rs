@@ -2,7 +2,7 @@
 //! finger through τ = Rᵀf_t (2), applied as equal-and-opposite torque pairs on each joint's
 //! child and parent link.
 
-use nalgebra::{DVector, Vector3};
+use nalgebra::{DMatrix, DVector, Vector3};
 use rapier3d_f64::prelude::*;
 use tendon_core::{ActuationParams, CoreError, Measurement, Plant, Routing};
 
@@ -24,13 +24,27 @@ pub struct RapierPlant {
     limits: [[f64; 2]; 4],
     distal_length_m: f64,
     substeps: usize,
+    /// Control ticks per physics step (`timing.ticks_per_physics_step`), and how many ticks of
+    /// the current physics step have run.
+    ticks_per_physics: usize,
+    phase: usize,
+    /// Σ over the physics step's ticks so far of the joint torques Rᵀ f_pred [N·m].
+    tau_sum: [f64; 4],
+    /// `timing.implicit_tendon_springs`: the tendons' joint stiffness Rᵀ diag(k) R made
+    /// implicit in rapier's multibody step (backward Euler), into the scratch `k_joint` [N·m/rad].
+    implicit_springs: bool,
+    k_joint: DMatrix<f64>,
     theta: DVector<f64>,
     theta_dot: DVector<f64>,
     /// Spring elongation at θ = 0, q = 0 [m]: δ = R_mθ − Rq + δ₀.
     delta0: DVector<f64>,
+    /// Joint angles and velocities of the last physics step [rad], [rad/s].
     q: DVector<f64>,
     qdot: DVector<f64>,
-    /// Tendon forces at the current (θ, q) [N]: computed once per physics step and read by
+    /// The joint angles now, as the sensors read them: `q` moved on along q̇ between physics
+    /// steps (equal to `q` at every physics step) [rad].
+    q_meas: DVector<f64>,
+    /// Tendon forces at the current (θ, q_meas) [N]: computed once per physics step and read by
     /// `measure`, the motor update and the divergence check.
     f_t: DVector<f64>,
     /// Per-step scratch (reused so that a tick does not allocate): spring forces predicted to
@@ -55,11 +69,17 @@ impl Clone for RapierPlant {
             limits: self.limits,
             distal_length_m: self.distal_length_m,
             substeps: self.substeps,
+            ticks_per_physics: self.ticks_per_physics,
+            phase: self.phase,
+            tau_sum: self.tau_sum,
+            implicit_springs: self.implicit_springs,
+            k_joint: self.k_joint.clone(),
             theta: self.theta.clone(),
             theta_dot: self.theta_dot.clone(),
             delta0: self.delta0.clone(),
             q: self.q.clone(),
             qdot: self.qdot.clone(),
+            q_meas: self.q_meas.clone(),
             f_t: self.f_t.clone(),
             f_pred: self.f_pred.clone(),
             rq: self.rq.clone(),
@@ -95,11 +115,17 @@ impl RapierPlant {
             limits: params.core.geometry.joint_limits_rad,
             distal_length_m: params.core.geometry.link_lengths_m[2],
             substeps: params.timing.physics_substeps,
+            ticks_per_physics: params.timing.ticks_per_physics_step,
+            phase: 0,
+            tau_sum: [0.0; 4],
+            implicit_springs: params.timing.implicit_tendon_springs,
+            k_joint: DMatrix::zeros(4, 4),
             theta: DVector::zeros(m),
             theta_dot: DVector::zeros(m),
             delta0,
             q: q.clone(),
             qdot: DVector::zeros(4),
+            q_meas: q.clone(),
             f_t: DVector::zeros(m),
             f_pred: DVector::zeros(m),
             rq: DVector::zeros(m),
@@ -147,21 +173,21 @@ impl RapierPlant {
         self.f_t.clone()
     }
 
-    /// Spring forces at the current θ and q into `out` [N], without allocating:
-    /// δ = r θ − R q + δ₀, f = spring(δ).
-    fn forces_into(&self, out: &mut DVector<f64>) {
+    /// Spring forces at the current θ and the joint angles `q` into `out` [N], without
+    /// allocating: δ = r θ − R q + δ₀, f = spring(δ).
+    fn forces_into(&self, q: &DVector<f64>, out: &mut DVector<f64>) {
         let spring = &self.actuation.spring;
         let r = self.actuation.motor.pulley_radius_m;
         let rm = self.routing.matrix();
         for i in 0..out.len() {
-            let rq: f64 = (0..rm.ncols()).map(|j| rm[(i, j)] * self.q[j]).sum();
+            let rq: f64 = (0..rm.ncols()).map(|j| rm[(i, j)] * q[j]).sum();
             out[i] = spring.force(self.theta[i] * r - rq + self.delta0[i]);
         }
     }
 
     fn update_tendon_forces(&mut self) {
         let mut f = std::mem::take(&mut self.f_t);
-        self.forces_into(&mut f);
+        self.forces_into(&self.q_meas, &mut f);
         self.f_t = f;
     }
 
@@ -249,6 +275,7 @@ impl RapierPlant {
         let (q, qd) = sensing::joint_state(&self.world, &self.handles);
         self.q.copy_from_slice(&q);
         self.qdot.copy_from_slice(&qd);
+        self.q_meas.copy_from_slice(&q);
     }
 
     /// τ on each joint DoF as a torque pair about the joint's world axis: +τa on the child,
@@ -314,7 +341,7 @@ fn check_finite(field: &str, v: [f64; 3]) -> Result<(), CoreError> {
 impl Plant for RapierPlant {
     fn measure(&self) -> Measurement {
         Measurement {
-            q: self.q.clone(),
+            q: self.q_meas.clone(),
             qdot: self.qdot.clone(),
             tendon_forces: self.f_t.clone(),
             motor_velocity: self.theta_dot.clone(),
@@ -324,7 +351,7 @@ impl Plant for RapierPlant {
 
     /// Copies into `out`'s vectors when their lengths match (every tick of a step): no allocation.
     fn measure_into(&self, out: &mut Measurement) {
-        let fits = out.q.len() == self.q.len()
+        let fits = out.q.len() == self.q_meas.len()
             && out.qdot.len() == self.qdot.len()
             && out.tendon_forces.len() == self.f_t.len()
             && out.motor_velocity.len() == self.theta_dot.len();
@@ -332,7 +359,7 @@ impl Plant for RapierPlant {
             *out = self.measure();
             return;
         }
-        out.q.copy_from(&self.q);
+        out.q.copy_from(&self.q_meas);
         out.qdot.copy_from(&self.qdot);
         out.tendon_forces.copy_from(&self.f_t);
         out.motor_velocity.copy_from(&self.theta_dot);
@@ -342,36 +369,80 @@ impl Plant for RapierPlant {
     fn advance(&mut self, tau_m: &DVector<f64>, dt_s: f64, tick: u64) -> Result<(), CoreError> {
         tendon_core::error::check_input("tau_m", self.routing.tendons(), tau_m.as_slice())?;
         let h = dt_s / self.substeps as f64;
-        self.world.params.dt = h;
         for _ in 0..self.substeps {
-            // Motors (33), semi-implicit Euler, from the forces at the step's start (`f_t`).
-            let motor = &self.actuation.motor;
-            for i in 0..self.theta.len() {
-                let acc = (tau_m[i] - self.f_t[i] * motor.pulley_radius_m) / motor.inertia_kgm2;
-                self.theta_dot[i] += acc * h;
-                self.theta[i] += self.theta_dot[i] * h;
+            self.drive_step(tau_m, h);
+            self.phase += 1;
+            if self.phase == self.ticks_per_physics {
+                // The physics step: the spring torques averaged over its drive steps.
+                let n = self.phase as f64;
+                let tau = self.tau_sum.map(|t| t / n);
+                self.apply_joint_torques(&tau);
+                if self.implicit_springs {
+                    self.set_implicit_stiffness();
+                }
+                self.world.params.dt = h * n;
+                self.world.step(&mut self.pipeline);
+                self.read_joints();
+                self.contact = sensing::tip_contact(&self.world, &self.handles);
+                self.phase = 0;
+                self.tau_sum = [0.0; 4];
+            } else {
+                // Between physics steps the joints move on along q̇ (their velocity is the
+                // physics step's), so that the springs see the motion at the drive's rate.
+                self.q_meas.axpy(h, &self.qdot, 1.0);
             }
-            // Spring forces with the new θ, predicted to the end of the step along the current
-            // joint velocity: f + K(−R q̇ h). This semi-implicit spring term keeps the stiff
-            // tendon–link mode (~140 Hz) well damped at a 1 ms step.
-            let mut f_pred = std::mem::take(&mut self.f_pred);
-            self.forces_into(&mut f_pred);
-            self.rq.gemv(h, self.routing.matrix(), &self.qdot, 0.0);
-            for (f, rq) in f_pred.iter_mut().zip(self.rq.iter()) {
-                *f = if *f > 0.0 { (*f - self.actuation.spring.stiffness_at_force(*f) * rq).max(0.0) } else { 0.0 };
-            }
-            self.tau.gemv(1.0, self.routing.transpose(), &f_pred, 0.0); // (2)
-            self.f_pred = f_pred;
-            let tau = [self.tau[0], self.tau[1], self.tau[2], self.tau[3]];
-            self.apply_joint_torques(&tau);
-            self.world.step(&mut self.pipeline);
-            self.read_joints();
             self.update_tendon_forces();
-            self.contact = sensing::tip_contact(&self.world, &self.handles);
             self.time_s += h;
             self.check(tick)?;
         }
         Ok(())
+    }
+}
+
+impl RapierPlant {
+    /// One drive step of `h_s`: the motors (33), then the spring torques into `tau_sum`.
+    fn drive_step(&mut self, tau_m: &DVector<f64>, h_s: f64) {
+        let h = h_s;
+        // The physics step's length: the spring forces are predicted to its end.
+        let h_physics = h * self.ticks_per_physics as f64;
+        // Motors (33), semi-implicit Euler, from the forces at the step's start (`f_t`).
+        let motor = &self.actuation.motor;
+        for i in 0..self.theta.len() {
+            let acc = (tau_m[i] - self.f_t[i] * motor.pulley_radius_m) / motor.inertia_kgm2;
+            self.theta_dot[i] += acc * h;
+            self.theta[i] += self.theta_dot[i] * h;
+        }
+        // Spring forces with the new θ at the physics step's q, predicted to the end of the
+        // physics step along its joint velocity: f + K(−R q̇ h). This semi-implicit spring
+        // term keeps the stiff tendon–link mode (~140 Hz) well damped at a 1 ms step.
+        let mut f_pred = std::mem::take(&mut self.f_pred);
+        self.forces_into(&self.q, &mut f_pred);
+        self.rq.gemv(h_physics, self.routing.matrix(), &self.qdot, 0.0);
+        for (f, rq) in f_pred.iter_mut().zip(self.rq.iter()) {
+            *f = if *f > 0.0 { (*f - self.actuation.spring.stiffness_at_force(*f) * rq).max(0.0) } else { 0.0 };
+        }
+        self.tau.gemv(1.0, self.routing.transpose(), &f_pred, 0.0); // (2)
+        self.f_pred = f_pred;
+        for (sum, t) in self.tau_sum.iter_mut().zip(self.tau.iter()) {
+            *sum += t;
+        }
+    }
+
+    /// Hands the tendons' joint stiffness K = Rᵀ diag(k) R at the current forces to the
+    /// multibody (slack tendons have none), which makes the `−K R q̇ h` prediction of
+    /// `drive_step` implicit: backward Euler for the tendon–link springs.
+    fn set_implicit_stiffness(&mut self) {
+        let spring = &self.actuation.spring;
+        let r = self.routing.matrix();
+        self.k_joint.fill(0.0);
+        for (i, f) in self.f_t.iter().enumerate() {
+            let k = if *f > 0.0 { spring.stiffness_at_force(*f) } else { 0.0 };
+            let row = r.row(i);
+            self.k_joint.ger(k, &row.transpose(), &row.transpose(), 1.0);
+        }
+        if let Some((mb, _)) = self.world.multibody_joints.get_mut(self.handles.joints[0]) {
+            mb.set_implicit_stiffness(&self.k_joint);
+        }
     }
 }
 

@@ -198,7 +198,7 @@ pub fn build(
 /// A world without bodies, with the integration parameters of `timing`.
 fn empty_world(scene: &SceneParams, timing: &TimingParams) -> World {
     let mut params = IntegrationParameters {
-        dt: timing.control_dt_s / timing.physics_substeps as f64,
+        dt: timing.control_dt_s * timing.ticks_per_physics_step as f64 / timing.physics_substeps as f64,
         num_solver_iterations: timing.solver_iterations,
         num_internal_pgs_iterations: timing.solver_pgs_iterations,
         friction_in_bias_pass: timing.friction_in_bias_pass,

@@ -11,8 +11,9 @@ use tendon_core::CoreError;
 pub const FORMAT: &str = "tendon_env.snapshot";
 /// Version of the format; bump it whenever a saved type changes shape.
 /// 2: object yaw, thumb pad tilt, episode pad pose and plant model error. 4: a pinch task's
-/// privileged observation mode.
-pub const VERSION: u32 = 4;
+/// privileged observation mode. 5: the rapier plant's physics-rate state (ticks per physics step,
+/// implicit tendon springs) and rapier patch 0003's multibody stiffness.
+pub const VERSION: u32 = 5;
 
 #[derive(Serialize, Deserialize)]
 struct Header {

@@ -113,3 +113,39 @@ fn the_mass_matrix_is_the_sum_over_the_links_of_jt_m_j() {
         assert!((got[k] - want[k]).abs() <= 1e-9 * want[k].abs(), "dof {k}: {} vs {}", got[k], want[k]);
     }
 }
+
+/// Patch 0003 adds `dt²·K` of a joint-space stiffness set by the user to the mass matrix the step
+/// solves with, and nothing else: the step's augmented mass differs from a step without it by
+/// exactly that, and an empty `K` steps bit for bit as the published rapier.
+#[test]
+fn an_implicit_stiffness_adds_dt2_k_to_the_mass_matrix_and_an_empty_one_nothing() {
+    let (a, h) = stepped(20);
+    let (mut b, mut c) = (a.clone(), a.clone());
+    let mut a = a;
+    let k = nalgebra::DMatrix::<f64>::from_fn(4, 4, |i, j| if i == j { 2.0 } else { 0.3 + 0.1 * (i + j) as f64 });
+    b.multibody_joints.get_mut(h.joints[0]).unwrap().0.set_implicit_stiffness(&k);
+    let (mb, _) = c.multibody_joints.get_mut(h.joints[0]).unwrap();
+    mb.set_implicit_stiffness(&k);
+    mb.set_implicit_stiffness(&nalgebra::DMatrix::zeros(0, 0));
+    assert_eq!(mb.implicit_stiffness().len(), 0);
+    let (mut pa, mut pb, mut pc) = (PhysicsPipeline::new(), PhysicsPipeline::new(), PhysicsPipeline::new());
+    a.step(&mut pa);
+    b.step(&mut pb);
+    c.step(&mut pc);
+    assert_eq!(state(&a, &h), state(&c, &h), "an empty K is the published step");
+    assert_ne!(state(&a, &h), state(&b, &h), "K changes the step");
+    let mass = |w: &World| {
+        let (mb, _) = w.multibody_joints.get(h.joints[0]).unwrap();
+        // The LU is of the augmented mass: its inverse is M⁻¹, whose inverse is M.
+        mb.inv_augmented_mass().try_inverse().unwrap().try_inverse().unwrap()
+    };
+    // Both worlds' last mass matrices were built at the same start-of-step state.
+    let dt = a.params.dt;
+    let diff = mass(&b) - mass(&a);
+    for i in 0..4 {
+        for j in 0..4 {
+            let want = dt * dt * k[(i, j)];
+            assert!((diff[(i, j)] - want).abs() <= 1e-9 * want.abs() + 1e-15, "({i}, {j}): {} vs {want}", diff[(i, j)]);
+        }
+    }
+}
