@@ -400,9 +400,8 @@ impl Plant for RapierPlant {
 }
 
 impl RapierPlant {
-    /// One drive step of `h_s`: the motors (33), then the spring torques into `tau_sum`.
-    fn drive_step(&mut self, tau_m: &DVector<f64>, h_s: f64) {
-        let h = h_s;
+    /// One drive step of `h` [s]: the motors (33), then the spring torques into `tau_sum`.
+    fn drive_step(&mut self, tau_m: &DVector<f64>, h: f64) {
         // The physics step's length: the spring forces are predicted to its end.
         let h_physics = h * self.ticks_per_physics as f64;
         // Motors (33), semi-implicit Euler, from the forces at the step's start (`f_t`).
