@@ -8,6 +8,8 @@ For each setting: the scripted grasp's success per tier (Wilson 95 % interval) a
 grip-force RMS error, the same episodes as ``training/benchmark.py``'s rows (validation seeds by
 default), and the episodes per second of that run. The verdicts are the acceptance of the study:
 success within the 1 kHz interval or above, grip-force RMS error within 10 % of the 1 kHz figure.
+The settings also vary rapier's PGS sweeps per physics step (``timing.solver_pgs_iterations``),
+and two references step rapier at 2 and 4 kHz (``--setting "4 kHz (reference)"``; slow).
 """
 
 from __future__ import annotations
@@ -32,7 +34,28 @@ SETTINGS: dict[str, dict[str, Any]] = {
     "1 kHz": {},
     "500 Hz, implicit springs": {"ticks_per_physics_step": 2, "implicit_tendon_springs": True},
     "500 Hz, semi-implicit": {"ticks_per_physics_step": 2},
+    # rapier's warm-started contact solve converges over steps: 2 sweeps per 2 ms step leave it
+    # short of the 1 kHz setting's (the same f_d presses > 1 N harder open loop).
+    **{
+        f"500 Hz, implicit springs, {k} PGS iterations": {
+            "ticks_per_physics_step": 2,
+            "implicit_tendon_springs": True,
+            "solver_pgs_iterations": k,
+        }
+        for k in (4, 6, 8)
+    },
+    # References: rapier at 2 and 4 kHz (the spring torques recomputed every physics step), to
+    # tell which setting is nearer the converged physics where it differs from 1 kHz.
+    "2 kHz (reference)": {"physics_substeps": 2},
+    "4 kHz (reference)": {"physics_substeps": 4},
 }
+#: What runs without ``--setting``: 1 kHz and the 500 Hz candidates (the references are slow).
+DEFAULT_SETTINGS = [
+    "1 kHz",
+    "500 Hz, implicit springs",
+    "500 Hz, implicit springs, 6 PGS iterations",
+    "500 Hz, implicit springs, 8 PGS iterations",
+]
 
 
 def study(tiers: list[str], episodes: int, seed: int, settings: list[str]) -> dict[str, dict[str, dict]]:
@@ -76,12 +99,17 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--tier", action="append", choices=list(TIERS), help="a tier (repeatable; default: all)")
     p.add_argument("--episodes", type=int, default=400, help="episodes per tier and setting (default 400)")
     p.add_argument("--seed", type=int, default=500_000, help="first episode seed (default 500000, validation)")
-    p.add_argument("--setting", action="append", choices=list(SETTINGS), help="a setting (default: all)")
+    p.add_argument(
+        "--setting",
+        action="append",
+        choices=list(SETTINGS),
+        help="a setting (repeatable; default: 1 kHz and the 500 Hz candidates)",
+    )
     p.add_argument("--json", type=Path, help="also write the rows as JSON here")
     a = p.parse_args(argv)
     if a.episodes < 1:
         p.error("--episodes must be at least 1")
-    settings = ["1 kHz"] + [s for s in (a.setting or SETTINGS) if s != "1 kHz"]
+    settings = ["1 kHz"] + [s for s in (a.setting or DEFAULT_SETTINGS) if s != "1 kHz"]
     rows = study([t for t in TIERS if t in (a.tier or TIERS)], a.episodes, a.seed, settings)
     if a.json:
         a.json.write_text(json.dumps(rows, indent=1))

@@ -148,7 +148,9 @@ pub struct TimingParams {
     /// while the motors (33), the series-elastic springs (6) and the inner loop still run every
     /// tick, the joints extrapolated along q̇ between physics steps and the spring torques
     /// averaged over each physics step. Must divide `ticks_per_step`; excludes
-    /// `physics_substeps` > 1.
+    /// `physics_substeps` > 1. At 2, use 8 `solver_pgs_iterations`: the warm-started contact
+    /// solve converges over steps, and 2 sweeps per 2 ms step leave the grip force off
+    /// (`bench/physics_rate.py`, README).
     pub ticks_per_physics_step: usize,
     /// Makes the tendons' joint stiffness Rᵀ diag(k) R implicit in rapier's multibody step
     /// (backward Euler for the tendon–link springs; rapier patch 0003), which keeps the stiff

@@ -56,7 +56,7 @@ fn ticks_per_physics_step_must_divide_the_policy_step_and_exclude_substeps() {
 
 /// The scripted pinch at 500 Hz physics (implicit springs) holds the object as at 1 kHz:
 /// in contact through the hold, the object not dropped, the fingertip within 1 mm of the 1 kHz run's.
-/// (Its grip force is not the 1 kHz one: see `bench/physics_rate.py` and the README.)
+/// (With 2 PGS sweeps per physics step its grip force is not the 1 kHz one: see below.)
 #[test]
 fn the_pinch_at_500_hz_physics_holds_the_object_as_at_1_khz() {
     let fast = pinch(params(2, true));
@@ -69,6 +69,28 @@ fn the_pinch_at_500_hz_physics_holds_the_object_as_at_1_khz() {
     }
     let drop = |r: &[Readouts]| r[40].object_position[1] - r[149].object_position[1];
     assert!(drop(&fast).abs() < 2e-3 && drop(&base).abs() < 2e-3, "{} {}", drop(&fast), drop(&base));
+}
+
+/// The open-loop pinch's grip force over the last second (f_d 3 N, x_d frozen at the contact) [N].
+fn held_force(p: SimParams) -> f64 {
+    let r = pinch(p);
+    r[100..].iter().map(|r| -r.tip_force[2]).sum::<f64>() / 50.0
+}
+
+/// rapier's contact solve converges over steps (warm-started PGS): at 500 Hz with the 1 kHz
+/// setting's 2 sweeps per step it is left unconverged and the same f_d presses over 1 N harder;
+/// with 8 sweeps per step the 500 Hz pinch presses as the 1 kHz one (within `tests/pinch.rs`'s
+/// 0.3 N tolerance).
+#[test]
+fn the_500_hz_pinch_force_needs_more_contact_solver_sweeps() {
+    let base = held_force(SimParams::default());
+    let two = held_force(params(2, true));
+    let mut p = params(2, true);
+    p.timing.solver_pgs_iterations = 8;
+    let eight = held_force(p);
+    println!("open-loop pinch, 3 N: 1 kHz {base:.3} N; 500 Hz, 2 sweeps {two:.3} N, 8 sweeps {eight:.3} N");
+    assert!((eight - base).abs() < 0.3, "8 sweeps: {eight} N vs {base} N at 1 kHz");
+    assert!((two - base).abs() > 1.0, "2 sweeps: {two} N vs {base} N at 1 kHz");
 }
 
 /// Between physics steps the drive still runs: the tendon forces (measured from the motors and
