@@ -30,18 +30,15 @@ from pinch_benchmark.runner import run_policy  # noqa: E402
 from pinch_benchmark.stats import metrics  # noqa: E402
 from tendon_env.envs.pinch import TIERS  # noqa: E402
 
+IMPLICIT_500_HZ = {"ticks_per_physics_step": 2, "implicit_tendon_springs": True}
 SETTINGS: dict[str, dict[str, Any]] = {
     "1 kHz": {},
-    "500 Hz, implicit springs": {"ticks_per_physics_step": 2, "implicit_tendon_springs": True},
+    "500 Hz, implicit springs": IMPLICIT_500_HZ,
     "500 Hz, semi-implicit": {"ticks_per_physics_step": 2},
     # rapier's warm-started contact solve converges over steps: 2 sweeps per 2 ms step leave it
     # short of the 1 kHz setting's (the same f_d presses > 1 N harder open loop).
     **{
-        f"500 Hz, implicit springs, {k} PGS iterations": {
-            "ticks_per_physics_step": 2,
-            "implicit_tendon_springs": True,
-            "solver_pgs_iterations": k,
-        }
+        f"500 Hz, implicit springs, {k} PGS iterations": {**IMPLICIT_500_HZ, "solver_pgs_iterations": k}
         for k in (4, 6, 8)
     },
     # References: rapier at 2 and 4 kHz (the spring torques recomputed every physics step), to

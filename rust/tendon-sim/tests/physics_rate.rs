@@ -74,7 +74,8 @@ fn the_pinch_at_500_hz_physics_holds_the_object_as_at_1_khz() {
 /// The open-loop pinch's grip force over the last second (f_d 3 N, x_d frozen at the contact) [N].
 fn held_force(p: SimParams) -> f64 {
     let r = pinch(p);
-    r[100..].iter().map(|r| -r.tip_force[2]).sum::<f64>() / 50.0
+    let last = &r[r.len() - 50..];
+    last.iter().map(|r| -r.tip_force[2]).sum::<f64>() / last.len() as f64
 }
 
 /// rapier's contact solve converges over steps (warm-started PGS): at 500 Hz with the 1 kHz
