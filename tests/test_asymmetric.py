@@ -1,5 +1,6 @@
 """The asymmetric actor–critic policy: the actor never reads the privileged block (garbage there,
-NaN included, gives the same action), the critic does (its value changes); it trains and reloads."""
+NaN included, gives the same action), the critic does (its value changes); it trains and reloads.
+A ``policy: privileged`` run (actor and critic on the block) is kept out of the deployable rows."""
 
 from __future__ import annotations
 
@@ -55,5 +56,40 @@ def test_train_rejects_bad_policy_choices_naming_them(tmp_path, change, message)
 
         with pytest.raises(SystemExit, match=message):
             load_config(tmp_path / "c.yaml")
+    finally:
+        sys.path.remove(str(training))
+
+
+def test_a_privileged_run_reads_the_block_and_the_benchmark_keeps_it_out_of_the_deployable_rows(tmp_path) -> None:
+    """``policy: privileged`` (SB3's MultiInputPolicy on the dict observation): its action changes
+    with the privileged block, and the benchmark names it ``oracle:…`` and never counts it as a
+    learned (deployable) policy, so neither the ceiling's candidates nor the report's learned rows take it."""
+    import sys
+    from pathlib import Path
+
+    import yaml
+
+    training = Path(__file__).resolve().parents[1] / "training"
+    cfg = {**yaml.safe_load((training / "configs" / "tiny_residual.yaml").read_text()), "policy": "privileged"}
+    cfg["residual"] = {**cfg["residual"], "history": 1}
+    sys.path.insert(0, str(training))
+    try:
+        from train import train
+
+        from pinch_benchmark.ceiling import candidates
+        from pinch_benchmark.policies import Policy
+
+        train(cfg, tmp_path / "run", progress_bar=False)
+        policy = Policy(str(tmp_path / "run"))
+        assert policy.observation_mode == "dict" and policy.name.startswith("oracle:") and not policy.learned
+        assert [c.spec for c in candidates([policy])] == ["oracle"]
+        venv = TendonVecEnv(2, observation_mode="dict", tier="hard")
+        venv.seed(3)
+        obs = venv.reset()
+        action, _ = policy.act(obs, None, np.ones(2, bool), np.zeros(2, np.int64))
+        assert action.shape == (2, 6) and np.all(np.abs(action) <= 1.0)
+        aug, _ = policy._residual.observe(obs, None, np.ones(2, bool))
+        shifted = {"observation": aug["observation"], "privileged": aug["privileged"] + 5.0}
+        assert not np.array_equal(policy._predict(aug), policy._predict(shifted)), "its actor reads the block"
     finally:
         sys.path.remove(str(training))

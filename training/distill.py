@@ -131,6 +131,11 @@ class Dagger:
         self.teacher = Policy(cfg["teacher"])
         if self.teacher.observation_mode != "dict":
             raise SystemExit(f"teacher {cfg['teacher']!r} is not privileged: give 'oracle' or 'privileged:RUN'")
+        if self.teacher.privileged_network:  # it would read the student's augmented observation
+            raise SystemExit(
+                f"teacher {cfg['teacher']!r} (policy: privileged) is not supported yet: "
+                "give 'oracle' or 'privileged:RUN'"
+            )
         self.optimizer = torch.optim.Adam(self.model.policy.parameters(), lr=float(self.d["learning_rate"]))
         self.obs: list[np.ndarray] = []
         self.targets: list[np.ndarray] = []

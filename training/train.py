@@ -13,8 +13,10 @@ policy learns a correction of at most ``s`` per action component on top of the s
 in every phase or only while it holds, low-passed with β (β' when evaluated and deployed, if
 given), from observations low-passed with α, seeing its last k observations with
 ``history: k``, ``tendon_env.residual``) and ``policy`` (``mlp``, SB3's ``MlpPolicy``, the
-default; or ``asymmetric``: :class:`tendon_env.asymmetric.AsymmetricActorCriticPolicy`, the critic
-also reading the privileged block, the env in ``observation_mode="dict"``; PPO only).
+default; ``asymmetric``: :class:`tendon_env.asymmetric.AsymmetricActorCriticPolicy`, the critic
+also reading the privileged block, PPO only; or ``privileged``: SB3's ``MultiInputPolicy``, actor
+and critic reading it — a teacher or a ceiling, not deployable; both with the env in
+``observation_mode="dict"``).
 
 Writes into ``--out``: ``config.yaml`` (as run), ``model.zip`` + ``vecnormalize.pkl`` (final),
 ``best/`` (best evaluation: model, statistics and config, loadable by benchmark.py),
@@ -62,7 +64,9 @@ KEYS = {
     "policy",
 }
 #: The ``policy`` key's choices: SB3's policy of each.
-POLICIES = {"mlp": "MlpPolicy", "asymmetric": AsymmetricActorCriticPolicy}
+POLICIES = {"mlp": "MlpPolicy", "asymmetric": AsymmetricActorCriticPolicy, "privileged": "MultiInputPolicy"}
+#: The policies that read ``observation_mode="dict"`` (observation and privileged block).
+DICT_POLICIES = ("asymmetric", "privileged")
 
 
 Report = Callable[[int, float, float], None]
@@ -106,8 +110,8 @@ def load_config(path: Path) -> dict[str, Any]:
         raise SystemExit(f"{path}: policy must be one of {sorted(POLICIES)}, got {policy!r}")
     if policy == "asymmetric" and cfg["algo"] != "ppo":
         raise SystemExit(f"{path}: policy asymmetric needs algo ppo (an actor–critic), got {cfg['algo']!r}")
-    if policy == "asymmetric" and cfg.get("env_kwargs", {}).get("observation_mode", "dict") != "dict":
-        raise SystemExit(f"{path}: policy asymmetric reads observation_mode 'dict'; drop env_kwargs.observation_mode")
+    if policy in DICT_POLICIES and cfg.get("env_kwargs", {}).get("observation_mode", "dict") != "dict":
+        raise SystemExit(f"{path}: policy {policy} reads observation_mode 'dict'; drop env_kwargs.observation_mode")
     return cfg
 
 
@@ -221,7 +225,7 @@ def plot_curve(out: Path) -> None:
 def make_env(cfg: dict[str, Any], n_envs: int, deploy: bool = False) -> VecMonitor:
     """The training env (``deploy``: the evaluation env, with the residual's deployment filter)."""
     kwargs = dict(cfg.get("env_kwargs", {}))
-    if cfg.get("policy") == "asymmetric":  # the critic's privileged block
+    if cfg.get("policy") in DICT_POLICIES:  # the privileged block
         kwargs["observation_mode"] = "dict"
     env: VecEnv = TendonVecEnv(n_envs, num_threads=cfg.get("num_threads", 0), **kwargs)
     if cfg.get("residual") is not None:

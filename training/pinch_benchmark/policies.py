@@ -20,7 +20,8 @@ class Policy:
 
     ``spec`` is ``scripted``, ``random``, ``oracle`` (:class:`tendon_env.oracle.PrivilegedPinch`),
     ``privileged:SPEC`` (policy SPEC fed the privileged block's true observation instead of its
-    sensed one: a teacher, not deployable), an SB3 training output (``train.py --out`` or its
+    sensed one: a teacher, not deployable), an SB3 training output (one trained with ``policy:
+    privileged`` reads the privileged block too: a teacher as well, named ``oracle:…``) (``train.py --out`` or its
     ``best/``) or an RLlib export (``train_rllib.py``'s ``best/`` or ``policy/``). The name in the
     report comes from ``spec`` (privileged policies' names start with ``oracle:``); the files are
     read from ``root`` (default ``spec``: a Ray task passes the copy it unpacked).
@@ -32,6 +33,7 @@ class Policy:
         self._scripted, self._model, self._norm, self._random = None, None, None, False
         self._residual: Any = None  # tendon_env.residual.Residual of a residual policy
         self._asymmetric = False  # an asymmetric actor–critic: fed zeros for its critic's block
+        self.privileged_network = False  # trained with policy: privileged: its actor reads the block
         self._inner: Policy | None = None  # the policy a privileged one feeds the true observation
         if spec == "oracle":
             from tendon_env.oracle import PrivilegedPinch
@@ -79,17 +81,20 @@ class Policy:
         with open(root / "vecnormalize.pkl", "rb") as f:
             self._norm = pickle.load(f)
         self._asymmetric = cfg.get("policy") == "asymmetric"
+        self.privileged_network = cfg.get("policy") == "privileged"
+        if self.privileged_network:  # actor and critic read the privileged block: not deployable
+            self.observation_mode = "dict"
         if cfg.get("residual") is not None:  # a correction on top of the scripted grasp
             from tendon_env.residual import Residual, residual_kwargs
 
             self._residual = Residual(**residual_kwargs(cfg["residual"], deploy=True))
             algo = f"{algo}+scripted"
-        self.name = f"{algo}:{name}"
+        self.name = f"oracle:{algo}:{name}" if self.privileged_network else f"{algo}:{name}"
 
     @property
     def learned(self) -> bool:
         """Whether this is a trained network (not the scripted, random or a privileged policy)."""
-        return self._model is not None and self._inner is None
+        return self._model is not None and self._inner is None and not self.privileged_network
 
     def act(self, obs: Any, state: Any, starts: np.ndarray, seeds: np.ndarray) -> tuple[np.ndarray, Any]:
         """Actions for N envs; ``starts`` marks envs whose episode (of seed ``seeds[i]``) began."""
