@@ -2,6 +2,7 @@
 # Every test of the project (Rust and Python). Installs what it needs into .venv; run from anywhere.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. scripts/cpu_target.sh   # clippy, cargo test and the wheel compile for the same CPU level
 cargo fmt --all --check   # rustfmt.toml
 bash scripts/vendor_rapier.sh --check   # vendor/rapier3d-f64 = published rapier + patches/rapier/
 python3 scripts/fn_length.py 80   # no function over 80 lines (Rust src/examples, Python)

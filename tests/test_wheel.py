@@ -6,6 +6,7 @@ virtualenv gets the newest gymnasium the package allows (1.4), while the test en
 from __future__ import annotations
 
 import os
+import platform
 import re
 import shutil
 import subprocess
@@ -68,3 +69,47 @@ def test_the_wheel_installs_without_rust_and_runs_the_quickstart(tmp_path) -> No
     )
     assert done.returncode == 0, done.stderr[-3000:]
     assert done.stdout.strip().startswith("1.4."), done.stdout
+
+
+def _below_v3(monkeypatch) -> None:
+    """Pretend to be an x86-64 CPU without x86-64-v3, outside the probing child."""
+    from tendon_env import _cpu
+
+    monkeypatch.delenv(_cpu.PROBE_ENV, raising=False)
+    monkeypatch.setattr(_cpu.platform, "machine", lambda: "x86_64")
+    monkeypatch.setattr(_cpu, "has_x86_64_v3", lambda: False)
+
+
+def test_below_x86_64_v3_an_extension_that_dies_of_sigill_is_an_import_error(monkeypatch, tmp_path) -> None:
+    from tendon_env import _cpu
+
+    _below_v3(monkeypatch)
+    interpreter = tmp_path / "python"  # the probing child: killed by SIGILL, as a v3 build on an old CPU
+    interpreter.write_text("#!/bin/sh\nkill -s ILL $$\n")
+    interpreter.chmod(0o755)
+    monkeypatch.setattr(_cpu.sys, "executable", str(interpreter))
+    with pytest.raises(ImportError, match=r"signal 4\b.*x86-64-v3.*TENDON_ENV_PORTABLE=1"):
+        _cpu.check_extension_loads()
+    interpreter.write_text("#!/bin/sh\nexit 1\n")  # another failure: left to the real import to report
+    _cpu.check_extension_loads()
+
+
+def test_below_x86_64_v3_an_extension_that_loads_passes_the_probe(monkeypatch) -> None:
+    from tendon_env import _cpu
+
+    _below_v3(monkeypatch)
+    _cpu.check_extension_loads()  # a real child imports this build's extension (it runs here)
+    monkeypatch.setattr(_cpu, "has_x86_64_v3", lambda: True)
+    monkeypatch.setattr(_cpu.subprocess, "run", lambda *a, **k: pytest.fail("no child on a v3 CPU"))
+    _cpu.check_extension_loads()
+
+
+@pytest.mark.skipif(
+    platform.machine() != "x86_64" or not Path("/proc/cpuinfo").exists(), reason="x86-64 Linux's /proc/cpuinfo"
+)
+def test_numpys_view_of_x86_64_v3_agrees_with_the_kernels() -> None:
+    from tendon_env import _cpu
+
+    flags = next(line for line in Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("flags"))
+    v3_flags = {"avx", "avx2", "bmi1", "bmi2", "f16c", "fma", "abm", "movbe", "xsave"}  # scripts/cpu_target.sh
+    assert _cpu.has_x86_64_v3() == v3_flags.issubset(flags.split(":", 1)[1].split())

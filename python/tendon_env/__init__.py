@@ -9,11 +9,15 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-from . import _core, control
-from .envs import FingerCartesianEnv, FingerJointEnv, PinchEnv, nominal_conditions
-from .envs.pinch import TIER_IDS
-from .errors import ConfigError, SimulationError, TendonEnvError, ViewerUnavailable
-from .vector import PinchVectorEnv, make_vec
+from ._cpu import check_extension_loads
+
+check_extension_loads()  # an ImportError, not SIGILL, for an x86-64-v3 build on an older CPU
+
+from . import _core, control  # noqa: E402
+from .envs import FingerCartesianEnv, FingerJointEnv, PinchEnv, nominal_conditions  # noqa: E402
+from .envs.pinch import TIER_IDS  # noqa: E402
+from .errors import ConfigError, SimulationError, TendonEnvError, ViewerUnavailable  # noqa: E402
+from .vector import PinchVectorEnv, make_vec  # noqa: E402
 
 #: The pinch task's spec from a config, without building a world (``tendon_task::PinchSpec``).
 PinchSpec = _core.PinchSpec
