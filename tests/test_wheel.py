@@ -111,5 +111,7 @@ def test_numpys_view_of_x86_64_v3_agrees_with_the_kernels() -> None:
     from tendon_env import _cpu
 
     flags = next(line for line in Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("flags"))
-    v3_flags = {"avx", "avx2", "bmi1", "bmi2", "f16c", "fma", "abm", "movbe", "xsave"}  # scripts/cpu_target.sh
+    script = (ROOT / "scripts" / "cpu_target.sh").read_text()  # the build's own rule: its flag list
+    v3_flags = set(re.search(r"for f in ([a-z0-9_ ]+); do", script).group(1).split())
+    assert {"avx2", "fma", "bmi2", "movbe"} <= v3_flags
     assert _cpu.has_x86_64_v3() == v3_flags.issubset(flags.split(":", 1)[1].split())
