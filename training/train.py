@@ -16,13 +16,15 @@ given), from observations low-passed with α, seeing its last k observations wit
 default; ``asymmetric``: :class:`tendon_env.asymmetric.AsymmetricActorCriticPolicy`, the critic
 also reading the privileged block, PPO only; or ``privileged``: SB3's ``MultiInputPolicy``, actor
 and critic reading it — a teacher or a ceiling, not deployable; both with the env in
-``observation_mode="dict"``).
+``observation_mode="dict"``), and ``ensemble_seeds`` (a list of seeds instead of ``seed``: one
+member trained per seed, deployed as the mean of their actions; ``training/ensemble.py``).
 
 Writes into ``--out``: ``config.yaml`` (as run), ``model.zip`` + ``vecnormalize.pkl`` (final),
 ``best/`` (best evaluation: model, statistics and config, loadable by benchmark.py),
 ``checkpoints/`` (periodic, with VecNormalize statistics), ``eval.csv`` (steps, wall time, mean
 return, success rate), ``tb/`` (TensorBoard) and ``learning_curve.png``. ``--resume`` continues from
-the newest checkpoint.
+the newest checkpoint. Of an ensemble, ``--out`` holds one such directory per member and
+``best/`` is the ensemble (``training/ensemble.py``); ``--jobs`` members train at once.
 """
 
 from __future__ import annotations
@@ -62,6 +64,7 @@ KEYS = {
     "torch_threads",
     "residual",
     "policy",
+    "ensemble_seeds",
 }
 #: The ``policy`` key's choices: SB3's policy of each.
 POLICIES = {"mlp": "MlpPolicy", "asymmetric": AsymmetricActorCriticPolicy, "privileged": "MultiInputPolicy"}
@@ -103,6 +106,15 @@ def load_config(path: Path) -> dict[str, Any]:
                 Residual(**residual_kwargs(res, deploy))
             except ValueError as e:
                 raise SystemExit(f"{path}: {'residual deploy_smoothing: ' if deploy else ''}{e}") from None
+    seeds = cfg.get("ensemble_seeds")
+    if seeds is not None:
+        if "seed" in cfg:
+            raise SystemExit(f"{path}: give seed or ensemble_seeds, not both")
+        ok = isinstance(seeds, list) and seeds and all(type(k) is int and k >= 0 for k in seeds)
+        if not ok or len(set(seeds)) != len(seeds):
+            raise SystemExit(f"{path}: ensemble_seeds must be a list of distinct seeds (integers ≥ 0), got {seeds!r}")
+    elif "seed" not in cfg:
+        raise SystemExit(f"{path}: seed (or ensemble_seeds) is required")
     if cfg.get("algo") not in ALGOS:
         raise SystemExit(f"{path}: algo must be one of {sorted(ALGOS)}, got {cfg.get('algo')!r}")
     policy = cfg.get("policy", "mlp")
@@ -233,6 +245,34 @@ def make_env(cfg: dict[str, Any], n_envs: int, deploy: bool = False) -> VecMonit
     return VecMonitor(env)
 
 
+def make_callbacks(cfg: dict[str, Any], out: Path, start: float, best: float, report: Report | None) -> CallbackList:
+    """The fixed-seed evaluation (on its own env, behind the deployment filter) and the checkpoints."""
+    ev, norm = cfg.get("eval", {}), cfg.get("normalize", {})
+    eval_env = VecNormalize(
+        make_env(cfg, min(16, ev.get("episodes", 32)), deploy=True),
+        training=False,
+        norm_reward=False,
+        clip_obs=norm.get("clip_obs", 10.0),
+    )
+    evaluation = FixedSeedEval(
+        eval_env,
+        out,
+        ev.get("every_steps", 100_000),
+        ev.get("episodes", 32),
+        ev.get("seed", 100_000),
+        start,
+        best,
+        report,
+    )
+    checkpoints = CheckpointCallback(
+        save_freq=max(1, cfg.get("checkpoint_every_steps", 200_000) // cfg["n_envs"]),
+        save_path=str(out / "checkpoints"),
+        name_prefix="model",
+        save_vecnormalize=True,
+    )
+    return CallbackList([evaluation, checkpoints])
+
+
 def resume_eval_log(out: Path, timesteps: int) -> tuple[float, float]:
     """Cuts ``out/eval.csv`` back to the evaluations up to ``timesteps`` (the checkpoint resumed
     from); returns the wall time reached there and the best score so far."""
@@ -254,6 +294,8 @@ def train(
     """Trains ``cfg`` (a loaded config) into ``out`` (see the module docstring) and returns the
     model. ``report(timesteps, success_rate, mean_return)`` is called after every evaluation
     (``training/sweep.py`` passes Ray Tune's)."""
+    if "ensemble_seeds" in cfg:
+        raise ValueError("a config with ensemble_seeds trains through ensemble.train_ensemble, one member per seed")
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
     algo = ALGOS[cfg["algo"]]
@@ -279,36 +321,10 @@ def train(
             verbose=0,
             **cfg.get("hyperparams", {}),
         )
-    ev = cfg.get("eval", {})
-    eval_env = VecNormalize(
-        make_env(cfg, min(16, ev.get("episodes", 32)), deploy=True),
-        training=False,
-        norm_reward=False,
-        clip_obs=norm.get("clip_obs", 10.0),
-    )
     # On resume, keep the evaluations up to the checkpoint; the wall time continues from the last one.
     wall0, best = resume_eval_log(out, model.num_timesteps) if resume else (0.0, -np.inf)
     start = time.time() - wall0
-    callbacks = CallbackList(
-        [
-            FixedSeedEval(
-                eval_env,
-                out,
-                ev.get("every_steps", 100_000),
-                ev.get("episodes", 32),
-                ev.get("seed", 100_000),
-                start,
-                best,
-                report,
-            ),
-            CheckpointCallback(
-                save_freq=max(1, cfg.get("checkpoint_every_steps", 200_000) // cfg["n_envs"]),
-                save_path=str(out / "checkpoints"),
-                name_prefix="model",
-                save_vecnormalize=True,
-            ),
-        ]
-    )
+    callbacks = make_callbacks(cfg, out, start, best, report)
     remaining = max(0, cfg["total_timesteps"] - model.num_timesteps)
     model.learn(
         total_timesteps=remaining,
@@ -336,11 +352,20 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--out", type=Path, required=True)
     p.add_argument("--resume", action="store_true")
     p.add_argument("--total-timesteps", type=int, default=None, help="override the config's total")
+    p.add_argument("--jobs", type=int, default=None, help="ensemble members trained at once (default: one per core)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar (an ensemble's members run so)")
     a = p.parse_args(argv)
+    if a.jobs is not None and a.jobs < 1:
+        p.error("--jobs must be at least 1")
     cfg = load_config(a.config)
     if a.total_timesteps is not None:
         cfg["total_timesteps"] = a.total_timesteps
-    train(cfg, a.out, resume=a.resume)
+    if "ensemble_seeds" in cfg:
+        from ensemble import train_ensemble
+
+        train_ensemble(cfg, a.out, jobs=a.jobs, resume=a.resume)
+    else:
+        train(cfg, a.out, resume=a.resume, progress_bar=not a.no_progress)
 
 
 if __name__ == "__main__":

@@ -21,10 +21,12 @@ def pack(spec: str) -> dict[str, bytes] | None:
         return None
     from tendon_env import rllib
 
+    from .policies import ENSEMBLE_FILE
+
     root = Path(spec)
     files = (
         [f for f in root.rglob("*") if f.is_file()]
-        if rllib.is_exported(root)
+        if rllib.is_exported(root) or (root / ENSEMBLE_FILE).is_file()
         else [root / n for n in ("model.zip", "vecnormalize.pkl", "config.yaml")]
     )
     return {str(f.relative_to(root)): f.read_bytes() for f in sorted(files)}

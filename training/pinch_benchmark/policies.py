@@ -13,6 +13,8 @@ from tendon_env.scripted import ScriptedPinch
 
 #: The privileged policies' prefix: ``privileged:SPEC`` is policy SPEC fed the true observation.
 PRIVILEGED = "privileged:"
+#: What makes a directory an ensemble: its members' directories, relative to it (``members:``).
+ENSEMBLE_FILE = "ensemble.yaml"
 
 
 class Policy:
@@ -35,6 +37,7 @@ class Policy:
         self._asymmetric = False  # an asymmetric actor–critic: fed zeros for its critic's block
         self.privileged_network = False  # trained with policy: privileged: its actor reads the block
         self._inner: Policy | None = None  # the policy a privileged one feeds the true observation
+        self._members: list[Policy] = []  # an ensemble's members (their network actions averaged)
         if spec == "oracle":
             from tendon_env.oracle import PrivilegedPinch
 
@@ -59,7 +62,27 @@ class Policy:
         if rllib.is_exported(root):
             self._model, self.name = rllib.RLlibPolicy(root), f"rllib:{name}"
             return
+        if (root / ENSEMBLE_FILE).is_file():
+            self._load_ensemble(spec, root, name)
+            return
         self._load_sb3(spec, root, name)
+
+    def _load_ensemble(self, spec: str, root: Path, name: str) -> None:
+        """An ensemble (``train.py`` with ``ensemble_seeds``): members with one residual rule."""
+        import yaml
+
+        members = yaml.safe_load((root / ENSEMBLE_FILE).read_text()).get("members")
+        if not members or not all(isinstance(m, str) for m in members):
+            raise SystemExit(f"--policy {spec}: {ENSEMBLE_FILE} must list its members' directories, got {members!r}")
+        self._members = [Policy(str(Path(spec) / m), root / m) for m in members]
+        first = self._members[0]
+        if not all(m._model is not None and m._residual is not None and m.learned for m in self._members):
+            raise SystemExit(f"--policy {spec}: an ensemble's members must be deployable SB3 residual policies")
+        rules = [yaml.safe_load((root / m / "config.yaml").read_text())["residual"] for m in members]
+        if any(r != rules[0] for r in rules):
+            raise SystemExit(f"--policy {spec}: the members' residual configs differ: {rules}")
+        self._residual, self.observation_mode = first._residual, first.observation_mode
+        self.name = f"{first.name.split(':')[0]}:{name}"
 
     def _load_sb3(self, spec: str, root: Path, name: str) -> None:
         """An SB3 training output: the model, its VecNormalize statistics and its config."""
@@ -94,7 +117,8 @@ class Policy:
     @property
     def learned(self) -> bool:
         """Whether this is a trained network (not the scripted, random or a privileged policy)."""
-        return self._model is not None and self._inner is None and not self.privileged_network
+        trained = self._model is not None or bool(self._members)
+        return trained and self._inner is None and not self.privileged_network
 
     def act(self, obs: Any, state: Any, starts: np.ndarray, seeds: np.ndarray) -> tuple[np.ndarray, Any]:
         """Actions for N envs; ``starts`` marks envs whose episode (of seed ``seeds[i]``) began."""
@@ -116,7 +140,10 @@ class Policy:
         return self._predict(obs), None
 
     def _predict(self, obs: np.ndarray) -> np.ndarray:
-        """The network's deterministic action on (normalised) observations."""
+        """The network's deterministic action on (normalised) observations; an ensemble's is
+        the mean of its members'."""
+        if self._members:
+            return np.mean([m._predict(obs) for m in self._members], axis=0)
         if self._asymmetric:
             from tendon_env.asymmetric import actor_input
 
