@@ -457,7 +457,8 @@ def test_the_report_states_the_success_rule_the_tasks_count(monkeypatch) -> None
 def test_the_shipped_config_trains_as_retrain_sh_runs_it(tmp_path) -> None:
     """The config that scripts/retrain.sh trains (read from the script) runs through train.py with
     every key as shipped but its size (one rollout, a 4-episode evaluation) and gives a policy the
-    benchmark loads as the shipped one is loaded: the deployable actor of its ``policy``."""
+    benchmark loads as the shipped one is loaded: of an ensemble, one member per seed, each the
+    deployable actor of its ``policy``, with the shipped members' configs."""
     import re
 
     import yaml
@@ -465,8 +466,10 @@ def test_the_shipped_config_trains_as_retrain_sh_runs_it(tmp_path) -> None:
     script = (ROOT / "scripts" / "retrain.sh").read_text()
     config = ROOT / re.search(r"training/train\.py (\S+\.yaml)", script).group(1)
     cfg = yaml.safe_load(config.read_text())
-    shipped = yaml.safe_load((ROOT / "training" / "policies" / "ppo_residual_pinch" / "config.yaml").read_text())
-    assert cfg == shipped, "the shipped policy's config.yaml is the config retrain.sh trains"
+    shipped_dir = ROOT / "training" / "policies" / "ppo_residual_pinch"
+    assert cfg == yaml.safe_load((shipped_dir / "config.yaml").read_text()), (
+        "the shipped policy's config.yaml is the config retrain.sh trains"
+    )
     hp = cfg["hyperparams"]
     cfg.update(
         total_timesteps=hp["n_steps"] * cfg["n_envs"],
@@ -476,17 +479,27 @@ def test_the_shipped_config_trains_as_retrain_sh_runs_it(tmp_path) -> None:
     (tmp_path / "c.yaml").write_text(yaml.safe_dump(cfg))
     out = tmp_path / "run"
     cmd = [sys.executable, str(ROOT / "training" / "train.py"), str(tmp_path / "c.yaml"), "--out", str(out)]
-    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
     assert done.returncode == 0, done.stderr[-3000:]
-    assert f"trained {cfg['total_timesteps']} steps" in done.stdout, done.stdout
+    seeds = cfg.get("ensemble_seeds", [cfg.get("seed")])
     sys.path.insert(0, str(ROOT / "training"))
     try:
         from pinch_benchmark.policies import Policy
 
         policy = Policy(str(out / "best"))
+        if "ensemble_seeds" in cfg:
+            from ensemble import member_config
+
+            shipped = yaml.safe_load((shipped_dir / "config.yaml").read_text())
+            for k in seeds:  # the shipped members were trained with the configs retrain.sh gives them
+                member = yaml.safe_load((shipped_dir / f"seed{k}" / "config.yaml").read_text())
+                assert member == member_config(shipped, k), k
     finally:
         sys.path.remove(str(ROOT / "training"))
     assert policy.learned and policy.name.startswith("ppo+scripted:")
-    assert type(policy._model.policy).__name__ == {"asymmetric": "AsymmetricActorCriticPolicy"}.get(
-        cfg.get("policy"), "ActorCriticPolicy"
-    )
+    members = policy._members or [policy]
+    assert len(members) == len(seeds)
+    for m in members:
+        assert type(m._model.policy).__name__ == {"asymmetric": "AsymmetricActorCriticPolicy"}.get(
+            cfg.get("policy"), "ActorCriticPolicy"
+        )

@@ -1,6 +1,7 @@
 # Residual SAC on the `hard` tier: the residual, task weights and evaluation of
-# ppo_residual_pinch.yaml with SAC's hyperparameters of sac_pinch.yaml. Every key is documented
-# in training/train.py.
+# ppo_residual_pinch.yaml as it was before its ensemble (scale 0.2, one seed, deployed behind
+# β = 0.95) with SAC's hyperparameters of sac_pinch.yaml. Every key is documented in
+# training/train.py.
 algo: sac
 seed: 0
 n_envs: 8

@@ -1,5 +1,4 @@
 algo: ppo
-seed: 0
 n_envs: 16
 num_threads: 1
 torch_threads: 1
@@ -9,10 +8,10 @@ env_kwargs:
   w_force: 3.0
   w_saturation: 1.0
 residual:
-  scale: 0.2
+  scale: 0.5
   during: hold
   smoothing: 0.8
-  deploy_smoothing: 0.95
+  deploy_smoothing: 0.97
 normalize:
   norm_obs: true
   norm_reward: true
@@ -37,3 +36,8 @@ eval:
   episodes: 160
   seed: 100000
 checkpoint_every_steps: 200000
+policy: asymmetric
+ensemble_seeds:
+- 0
+- 1
+- 2

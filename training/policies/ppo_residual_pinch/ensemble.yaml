@@ -1,0 +1,4 @@
+members:
+- seed0
+- seed1
+- seed2
