@@ -14,14 +14,12 @@ from .runner import Episode, NoProgress, Results, run_policy
 
 def pack(spec: str) -> dict[str, bytes] | None:
     """The files a policy loads from (a Ray task on another node cannot read ours), or None."""
-    from .policies import PRIVILEGED
+    from .policies import ENSEMBLE_FILE, PRIVILEGED
 
     spec = spec.removeprefix(PRIVILEGED)  # a privileged policy loads its inner policy's files
     if spec in ("scripted", "random", "oracle"):
         return None
     from tendon_env import rllib
-
-    from .policies import ENSEMBLE_FILE
 
     root = Path(spec)
     files = (

@@ -38,6 +38,7 @@ class Policy:
         self.privileged_network = False  # trained with policy: privileged: its actor reads the block
         self._inner: Policy | None = None  # the policy a privileged one feeds the true observation
         self._members: list[Policy] = []  # an ensemble's members (their network actions averaged)
+        self._config: dict[str, Any] = {}  # an SB3 training output's config.yaml
         if spec == "oracle":
             from tendon_env.oracle import PrivilegedPinch
 
@@ -78,11 +79,11 @@ class Policy:
         first = self._members[0]
         if not all(m._model is not None and m._residual is not None and m.learned for m in self._members):
             raise SystemExit(f"--policy {spec}: an ensemble's members must be deployable SB3 residual policies")
-        rules = [yaml.safe_load((root / m / "config.yaml").read_text())["residual"] for m in members]
+        rules = [m._config["residual"] for m in self._members]
         if any(r != rules[0] for r in rules):
             raise SystemExit(f"--policy {spec}: the members' residual configs differ: {rules}")
         self._residual, self.observation_mode = first._residual, first.observation_mode
-        self.name = f"{first.name.split(':')[0]}:{name}"
+        self.name = f"{first._config.get('algo', 'ppo')}+scripted:{name}"
 
     def _load_sb3(self, spec: str, root: Path, name: str) -> None:
         """An SB3 training output: the model, its VecNormalize statistics and its config."""
@@ -98,7 +99,7 @@ class Policy:
                 "give 'scripted', 'random', "
                 "a train.py --out (or its best/) or a train_rllib.py export (its best/ or policy/)"
             )
-        cfg = yaml.safe_load((root / "config.yaml").read_text())
+        self._config = cfg = yaml.safe_load((root / "config.yaml").read_text())
         algo = cfg.get("algo", "ppo")
         self._model = (SAC if algo == "sac" else PPO).load(root / "model.zip", device="cpu")
         with open(root / "vecnormalize.pkl", "rb") as f:
