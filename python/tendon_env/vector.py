@@ -143,6 +143,14 @@ class PinchVectorEnv(VectorEnv):
             "render_fps": round(1.0 / spec.dt_s),
         }
         self._info_fields = list(spec.info_fields())
+        # The info columns of each kind, and each field's kind and row among them: the step info
+        # is cast one kind at a time.
+        self._info_kinds: dict[str, list[int]] = {}
+        self._info_slots: list[tuple[str, str, int]] = []
+        for k, (name, kind) in enumerate(self._info_fields):
+            cols = self._info_kinds.setdefault(kind, [])
+            self._info_slots.append((name, kind, len(cols)))
+            cols.append(k)
         d, k = view.width, len(self._info_fields)
         self._obs = np.zeros((n, d), np.float32)
         self._final = np.zeros((n, d), np.float32)
@@ -236,11 +244,7 @@ class PinchVectorEnv(VectorEnv):
         # (their step info only lives in final_info, as in Gymnasium).
         has_info = stepped & ~reset if self.autoreset_mode == AutoresetMode.SAME_STEP else stepped
         if has_info.any():
-            for k, (name, kind) in enumerate(self._info_fields):
-                if name not in infos:  # a reset info may already hold this key for other rows
-                    infos[name], infos[f"_{name}"] = np.zeros(n, dtype=_DTYPES[kind]), np.zeros(n, dtype=bool)
-                infos[name][has_info] = self._infos[has_info, k]
-                infos[f"_{name}"][has_info] = True
+            infos = self._step_infos(infos, has_info)
         if errors:
             err = np.full(n, None, dtype=object)
             mask = np.zeros(n, dtype=bool)
@@ -256,6 +260,24 @@ class PinchVectorEnv(VectorEnv):
                 )
                 infos = self._add_info(infos, self._venv.reset_info(i), i)
         return obs, self._rewards.copy(), self._terminated.copy(), self._truncated.copy(), infos
+
+    def _step_infos(self, infos: dict[str, Any], rows: np.ndarray) -> dict[str, Any]:
+        """Adds the step info of ``rows`` to ``infos`` (Gymnasium's vector layout: an array per field
+        and its ``_`` mask, in the spec's field order), with one cast per kind of field rather than
+        a few array operations per field: this runs every step."""
+        n = self.num_envs
+        values, masks = {}, {}
+        for kind, cols in self._info_kinds.items():
+            values[kind] = np.zeros((len(cols), n), dtype=_DTYPES[kind])
+            values[kind][:, rows] = self._infos[rows][:, cols].T
+            masks[kind] = np.zeros((len(cols), n), dtype=bool)
+            masks[kind][:, rows] = True
+        for name, kind, j in self._info_slots:
+            if name in infos:  # a reset info already holds this key for other rows
+                infos[name][rows], infos[f"_{name}"][rows] = values[kind][j, rows], True
+            else:
+                infos[name], infos[f"_{name}"] = values[kind][j], masks[kind][j]
+        return infos
 
     def readouts(self, i: int) -> dict[str, np.ndarray]:
         """Env ``i``'s named simulation readouts after the last reset or step (palm frame, SI)."""
