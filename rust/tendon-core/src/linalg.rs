@@ -31,14 +31,27 @@ pub fn endpoint_pinv(j: &Matrix3xX<f64>, sigma0: f64) -> Option<MatrixXx3<f64>> 
     let jt = j.transpose();
     let jjt: Matrix3<f64> = j * &jt;
     let mut m = jjt;
-    if sigma0 > 0.0 {
+    let s0 = sigma0 * sigma0;
+    if sigma0 > 0.0 && !smallest_eigenvalue_exceeds(&jjt, s0) {
         let lambda_min = jjt.symmetric_eigenvalues().min().max(0.0);
-        let s0 = sigma0 * sigma0;
         if lambda_min < s0 {
             m += Matrix3::identity() * (s0 - lambda_min);
         }
     }
     m.try_inverse().map(|inv| jt * inv)
+}
+
+/// Whether the smallest eigenvalue of the symmetric positive semi-definite `m` is certainly
+/// ≥ `bound`, without an eigen decomposition (one per control tick otherwise): λ₁ ≥ det / c₂,
+/// where c₂ (the sum of the principal 2×2 minors) = λ₁λ₂ + λ₁λ₃ + λ₂λ₃ ≥ λ₂λ₃, and
+/// det / c₂ ≥ λ₁ / 3. The margin (10⁻⁸ of the trace) lies far above the rounding of either this
+/// or the eigen solver, so `endpoint_pinv` damps exactly when it did with the solver alone.
+fn smallest_eigenvalue_exceeds(m: &Matrix3<f64>, bound: f64) -> bool {
+    let c2 = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)] + m[(0, 0)] * m[(2, 2)] - m[(0, 2)] * m[(2, 0)]
+        + m[(1, 1)] * m[(2, 2)]
+        - m[(1, 2)] * m[(2, 1)];
+    let det = m.determinant();
+    c2 > 0.0 && det > 0.0 && det / c2 >= bound + 1e-8 * m.trace()
 }
 
 /// Numerical rank from the singular values (relative tolerance as in NumPy's `matrix_rank`).

@@ -2,7 +2,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
-use nalgebra::DVector;
+use nalgebra::{DVector, Matrix3};
 use proptest::prelude::*;
 use tendon_core::{FingerGeometry, Kinematics};
 
@@ -32,6 +32,26 @@ proptest! {
         if (&j * j.transpose()).symmetric_eigenvalues().min() > 0.002f64.powi(2) {
             prop_assert!((jp - plain).amax() < 1e-9);
         }
+    }
+
+    /// The skipped eigen solve (a cheap certificate that σ_min ≥ σ0) changes no bit: over the
+    /// whole joint range, stretched and singular postures included, J⁺ equals the damped
+    /// least-squares law of its doc with the eigenvalues solved every time.
+    #[test]
+    fn pinv_damps_exactly_as_with_the_eigen_solve_every_time(
+        q in (-0.4f64..0.4, -0.05f64..1.6, -0.05f64..1.7, -0.05f64..1.4),
+        sigma0 in prop_oneof![Just(0.002), 0.0005f64..0.05],
+    ) {
+        let q = DVector::from_vec(vec![q.0, q.1, q.2, q.3]);
+        let j = Kinematics::new(FingerGeometry::default()).jacobian(&q).unwrap();
+        let jjt = &j * j.transpose();
+        let lambda_min = jjt.symmetric_eigenvalues().min().max(0.0);
+        let mut m = jjt;
+        if lambda_min < sigma0 * sigma0 {
+            m += Matrix3::identity() * (sigma0 * sigma0 - lambda_min);
+        }
+        let reference = m.try_inverse().map(|inv| j.transpose() * inv);
+        prop_assert_eq!(tendon_core::linalg::endpoint_pinv(&j, sigma0), reference);
     }
 }
 
