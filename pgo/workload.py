@@ -4,12 +4,10 @@ and resets, on Pinch-v1's defaults and on ``hard`` (every object shape, disturba
 the scripted grasp (contacts, force control, the support's withdrawal, tension management) on the
 native vector env with 2 threads, with same-step autoresets.
 
-    python pgo/workload.py [--scale S]   (S multiplies every count; default 1: ~3 min instrumented)
+    python pgo/workload.py   (~1 min instrumented on 2 cores)
 """
 
 from __future__ import annotations
-
-import argparse
 
 import gymnasium as gym
 import numpy as np
@@ -43,13 +41,10 @@ def scripted_vector(tier: str, steps: int, seed: int) -> None:
 
 
 def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__)
-    p.add_argument("--scale", type=float, default=1.0)
-    s = p.parse_args().scale
-    random_single("default", int(15000 * s), 0)
-    random_single("hard", int(10000 * s), 1)
+    random_single("default", 15000, 0)
+    random_single("hard", 10000, 1)
     for tier, seed in [("default", 2), ("hard", 3), ("disturbances", 4), ("shapes", 5)]:
-        scripted_vector(tier, int(500 * s), seed)  # two episodes of each of the 16 envs
+        scripted_vector(tier, 500, seed)  # two episodes of each of the 16 envs
 
 
 if __name__ == "__main__":

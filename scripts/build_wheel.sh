@@ -5,7 +5,7 @@
 # The wheel is compiled for this machine's CPU level (x86-64-v3 where it has it: cpu_target.sh);
 # a wheel for other machines: TENDON_ENV_PORTABLE=1 bash scripts/build_wheel.sh. It is
 # profile-guided (pgo/README.md: the same trajectories, faster) when the committed profile was made
-# with this rustc.
+# with this rustc and these RUSTFLAGS.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY="${1:-python3}"

@@ -5,8 +5,11 @@
 # profile's symbols and hashes would not match); otherwise it says so and builds without.
 # TENDON_ENV_PGO=0: never. Same trajectories bit for bit: PGO changes code layout and inlining,
 # never a float operation.
+# What a profile is for, and what pgo/made-for records: the compiler and the RUSTFLAGS before
+# -Cprofile-use (scripts/pgo_profile.sh writes it with this function).
+pgo_fingerprint() { echo "$(rustc -V); RUSTFLAGS='${RUSTFLAGS:-}'"; }
 pgo_profile="$(pwd)/pgo/tendon.profdata"
-pgo_build="$(rustc -V); RUSTFLAGS='${RUSTFLAGS:-}'"
+pgo_build="$(pgo_fingerprint)"
 if [ "${TENDON_ENV_PGO:-1}" != 0 ] && [ -f "$pgo_profile" ]; then
     pgo_made_for="$(cat pgo/made-for 2>/dev/null || true)"
     if [ "$pgo_made_for" = "$pgo_build" ]; then

@@ -30,7 +30,8 @@ work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 unset RUSTFLAGS
 . scripts/cpu_target.sh   # the CPU level the wheel is built for (the profile is for it alone)
-made_for="$(rustc -V); RUSTFLAGS='${RUSTFLAGS:-}'"
+TENDON_ENV_PGO=0 . scripts/pgo.sh   # pgo_fingerprint only: this build is instrumented, not guided
+made_for="$(pgo_fingerprint)"
 echo "==> building the extension instrumented (about 3 min on 2 cores)"
 RUSTFLAGS="${RUSTFLAGS:+$RUSTFLAGS }-Cprofile-generate=$work/raw" CARGO_TARGET_DIR="$work/target" \
     "$PY" -m maturin build --release --locked --out "$work/dist"
