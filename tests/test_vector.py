@@ -55,6 +55,54 @@ def test_vector_env_equals_eight_single_envs(mode: str, threads: int) -> None:
     assert resets >= 2 * n, "several autoresets happened"
 
 
+def info_row(info: dict, i: int) -> dict:
+    """Env ``i``'s entries of a Gymnasium vector info (those its ``_`` masks set; nested dicts too)."""
+    return {
+        k: info_row(v, i) if isinstance(v, dict) else v[i]
+        for k, v in info.items()
+        if not k.startswith("_") and info[f"_{k}"][i]
+    }
+
+
+@pytest.mark.parametrize("mode", ["next_step", "same_step"])
+def test_inactive_envs_do_nothing_and_active_ones_step_as_if_alone(mode: str) -> None:
+    """``step(actions, active)``: an env steps (and autoresets) only where active, exactly as it
+    would stepped alone on those calls; an inactive one keeps its observation, returns reward 0
+    and no flags or info, and its action row (here NaN) is not read."""
+    n, horizon = 4, 12  # several autoresets, some while the env is inactive
+    vec = tendon_env.make_vec(num_envs=n, num_threads=2, autoreset_mode=mode, max_episode_steps=horizon)
+    alone = [tendon_env.make_vec(num_envs=1, autoreset_mode=mode, max_episode_steps=horizon) for _ in range(n)]
+    obs, _ = vec.reset(seed=5)
+    for i, e in enumerate(alone):
+        assert np.array_equal(e.reset(seed=5 + i)[0][0], obs[i])
+    rng = np.random.default_rng(4)
+    stepped = np.zeros(n, int)
+    for _ in range(60):
+        a = rng.uniform(-1, 1, (n, 6)).astype(np.float32)
+        active = rng.random(n) < 0.6
+        a[~active] = np.nan
+        before = obs.copy()
+        obs, rew, term, trunc, info = vec.step(a, active)
+        for i in range(n):
+            if not active[i]:
+                assert np.array_equal(obs[i], before[i]) and rew[i] == 0.0 and not (term[i] or trunc[i])
+                assert not any(k.startswith("_") and v[i] for k, v in info.items()), "no info for an idle env"
+                continue
+            o1, r1, t1, tr1, info1 = alone[i].step(a[i : i + 1])
+            assert np.array_equal(obs[i], o1[0]) and rew[i] == r1[0] and (term[i], trunc[i]) == (t1[0], tr1[0])
+            assert_same(info_row(info, i), info_row(info1, 0))
+            stepped[i] += 1
+    assert (stepped > 20).all() and (stepped < 60).all()
+    with pytest.raises(ConfigError, match="active"):
+        vec.step(np.zeros((n, 6), np.float32), np.ones(n - 1, bool))
+    with pytest.raises(ConfigError, match="active"):
+        vec.step(np.zeros((n, 6), np.float32), np.ones(n, int))
+    bad = np.zeros((n, 6), np.float32)
+    bad[1, 0] = np.nan
+    with pytest.raises(ValueError, match=r"actions\[1\]"):
+        vec.step(bad, np.ones(n, bool))
+
+
 def test_gymnasium_vector_behaviour() -> None:
     n = 3
     env = gym.make_vec("tendon_env/Pinch-v1", num_envs=n, vectorization_mode="vector_entry_point", max_episode_steps=5)

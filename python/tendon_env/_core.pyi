@@ -417,9 +417,11 @@ class PinchVector:
         stepped: _Bools,
         reset: _Bools,
         final_obs: _F32,
+        active: _Bools | None = None,
     ) -> list[tuple[int, Exception]]:
-        """Steps every env (actions N × action_len, any real dtype; TypeError for others,
-        ValueError for a wrong shape or non-finite entries), autoresetting as the mode says,
+        """Steps every env, or those where ``active`` (N bools) is true (actions N × action_len,
+        any real dtype; TypeError for others, ValueError for a wrong shape or non-finite entries
+        of an active row), autoresetting as the mode says,
         writing the caller-owned buffers in place; returns (index, SimulationError) of envs
         that diverged."""
     def reset_info(self, i: int) -> dict[str, Any]:

@@ -16,6 +16,10 @@ Per-env reset options: ``reset(options=...)`` takes one mapping for every env, a
 (mappings or None), or a mapping whose numpy-array values are per env (a leading axis of N: env
 i gets row i, ``{"object_size_m": np.array([...])}``) and whose other values apply to every env.
 
+Partial steps: ``step(actions, active)`` (N bools) steps only the active envs, as envpool's
+``env_id`` does; the others do nothing (their observation stays, reward 0, no flags, no info),
+e.g. the slots of a fixed episode list that have no episode left.
+
 Faults: an env whose simulation diverges ends its episode with ``truncated=True`` and
 ``infos["error"]`` holding the message (mask ``infos["_error"]``); its observation is its last
 valid state, and it is reset like any finished env. The other envs are not disturbed.
@@ -221,8 +225,22 @@ class PinchVectorEnv(VectorEnv):
         return self._venv.reset_info(i)
 
     # --- steps --------------------------------------------------------------------------------
-    def step(self, actions: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+    def step(self, actions: Any, active: Any = None) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """Gymnasium's ``step``; ``active`` (N bools, default all) steps only the envs where it is
+        true, as envpool's ``env_id`` does: the others do nothing (no step, no autoreset, their
+        action rows are not read, their observation stays, reward 0, flags false, no info), so a
+        caller scheduling a fixed list of episodes does not simulate slots it has no episode
+        for. An env's trajectory does not depend on which others are active."""
         n = self.num_envs
+        if active is not None:
+            active = np.asarray(active)
+            if active.shape != (n,) or active.dtype != np.bool_:
+                raise ConfigError(
+                    f"active must be {n} bools (one per env), got shape {active.shape} of {active.dtype}",
+                    field="active",
+                    value=repr(active),
+                )
+            active = np.ascontiguousarray(active)
         errors = self._venv.step(
             actions,
             self._obs,
@@ -233,6 +251,7 @@ class PinchVectorEnv(VectorEnv):
             self._stepped,
             self._reset,
             self._final,
+            active,
         )
         obs = self._view.split(self._obs)
         infos: dict[str, Any] = {}

@@ -135,7 +135,7 @@ def run_policy(
     while active.any():
         action, state = policy.act(rows.obs(), state, starts, running)
         action = np.where(active[:, None], action, 0.0).astype(np.float32)[:n_envs]
-        new, _, term, trunc, info = env.step(action)
+        new, _, term, trunc, info = env.step(action, active[:n_envs])  # idle slots are not simulated
         rows.set(slice(0, n_envs), new)
         obs = observation_part(rows.obs())
         starts = np.zeros(batch, bool)

@@ -1,7 +1,7 @@
 //! `tendon_env._core.PinchVector`: N pinch envs stepped by one call on a thread pool (the GIL
 //! released), writing into caller-owned numpy buffers.
 
-use numpy::{PyArray1, PyArray3, PyReadwriteArray1, PyReadwriteArray2};
+use numpy::{PyArray1, PyArray3, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 use tendon_core::CoreError;
@@ -121,10 +121,11 @@ impl PyPinchVector {
         })
     }
 
-    /// Steps all envs with `actions` (N × action_len, any real dtype), autoresetting as the
-    /// mode says, writing the caller-owned buffers in place. Returns [(i, exception)] of envs
-    /// that diverged.
+    /// Steps all envs (or those where `active`, N bools, is true) with `actions` (N ×
+    /// action_len, any real dtype), autoresetting as the mode says, writing the caller-owned
+    /// buffers in place. Returns [(i, exception)] of envs that diverged.
     #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (actions, obs, rewards, terminated, truncated, infos, stepped, reset, final_obs, active = None))]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
@@ -137,6 +138,7 @@ impl PyPinchVector {
         mut stepped: PyReadwriteArray1<'py, bool>,
         mut reset: PyReadwriteArray1<'py, bool>,
         mut final_obs: PyReadwriteArray2<'py, f32>,
+        active: Option<PyReadonlyArray1<'py, bool>>,
     ) -> PyResult<Vec<(usize, Py<PyAny>)>> {
         guard(|| {
             let (shape, a) = real_array(actions, "actions")?;
@@ -151,8 +153,9 @@ impl PyPinchVector {
                 reset: reset.as_slice_mut()?,
                 final_obs: final_obs.as_slice_mut()?,
             };
+            let active = active.as_ref().map(|m| m.as_slice()).transpose()?;
             let venv = &mut self.venv;
-            let errors = py.detach(|| venv.step(&a, out)).py()?;
+            let errors = py.detach(|| venv.step_masked(&a, active, out)).py()?;
             Ok(errors.into_iter().map(|(i, e): (usize, CoreError)| (i, to_py(e).into_value(py).into_any())).collect())
         })
     }

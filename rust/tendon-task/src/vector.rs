@@ -290,8 +290,26 @@ impl<T: Task> VecEnv<T> {
     /// simulation diverged (their episode ends truncated; their observation is the last valid
     /// state).
     pub fn step(&mut self, actions: &[f64], out: StepBuffers<'_>) -> Result<Vec<(usize, CoreError)>, CoreError> {
+        self.step_masked(actions, None, out)
+    }
+
+    /// [`VecEnv::step`] of the envs where `active` (N flags; None: all) is true. The others do
+    /// nothing (no step, no autoreset; their action rows are not read, their observation rows
+    /// are left as they were, their reward 0 and flags false): a caller that schedules a fixed
+    /// list of episodes does not simulate the slots it has no episode for. An env's results do
+    /// not depend on which others are active.
+    pub fn step_masked(
+        &mut self,
+        actions: &[f64],
+        active: Option<&[bool]>,
+        out: StepBuffers<'_>,
+    ) -> Result<Vec<(usize, CoreError)>, CoreError> {
         let (n, d, k, a) = (self.slots.len(), self.obs_len, self.info_len, self.action_len);
         check_len("actions", n * a, actions.len())?;
+        if let Some(m) = active {
+            check_len("active", n, m.len())?;
+        }
+        let is_active = |i: usize| active.is_none_or(|m| m[i]);
         for (name, len, want) in [
             ("observations", out.obs.len(), n * d),
             ("infos", out.infos.len(), n * k),
@@ -309,7 +327,7 @@ impl<T: Task> VecEnv<T> {
             check_len(name, n, len)?;
         }
         let task = &self.slots[0].env.task;
-        for (i, row) in actions.chunks(a).enumerate() {
+        for (i, row) in actions.chunks(a).enumerate().filter(|(i, _)| is_active(*i)) {
             task.check_action(row).map_err(|e| match e {
                 CoreError::InvalidParameter { value, reason, .. } => {
                     CoreError::InvalidParameter { field: format!("actions[{i}]"), value, reason }
@@ -336,11 +354,19 @@ impl<T: Task> VecEnv<T> {
             })
             .collect();
         let (mode, max) = (self.mode, self.max_episode_steps);
-        let work: Vec<_> = self.slots.iter_mut().zip(rows).zip(actions.chunks(a)).collect();
-        let results =
-            run_parallel(self.pool.as_ref(), work, |((slot, row), action)| step_one(slot, action, row, mode, max));
+        let mut work = Vec::with_capacity(n);
+        for (i, ((slot, mut row), action)) in self.slots.iter_mut().zip(rows).zip(actions.chunks(a)).enumerate() {
+            if is_active(i) {
+                work.push((i, slot, row, action));
+            } else {
+                row.idle();
+            }
+        }
+        let results = run_parallel(self.pool.as_ref(), work, |(i, slot, row, action)| {
+            (i, step_one(slot, action, row, mode, max))
+        });
         let mut errors = Vec::new();
-        for (i, r) in results.into_iter().enumerate() {
+        for (i, r) in results {
             if let Some(e) = r? {
                 errors.push((i, e));
             }
@@ -377,18 +403,25 @@ fn run_parallel<W: Send, R: Send>(pool: Option<&rayon::ThreadPool>, work: Vec<W>
     results.into_inner().unwrap_or_default().into_iter().flatten().collect()
 }
 
+impl Row<'_> {
+    /// The outputs of an env that neither stepped nor reset (its observation row untouched).
+    fn idle(&mut self) {
+        *self.reward = 0.0;
+        *self.terminated = false;
+        *self.truncated = false;
+        *self.stepped = false;
+        *self.reset = false;
+    }
+}
+
 fn step_one<T: Task>(
     slot: &mut Slot<T>,
     action: &[f64],
-    row: Row<'_>,
+    mut row: Row<'_>,
     mode: AutoresetMode,
     max: u64,
 ) -> Result<Option<CoreError>, CoreError> {
-    *row.reward = 0.0;
-    *row.terminated = false;
-    *row.truncated = false;
-    *row.stepped = false;
-    *row.reset = false;
+    row.idle();
     if slot.needs_reset {
         slot.env.reset(None, &T::Options::default())?;
         slot.steps = 0;
