@@ -63,7 +63,13 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--tier", action="append", choices=list(TIERS), help="a tier to run (repeatable; default: all)")
     p.add_argument("--episodes", type=int, default=200, help="episodes per policy and tier (default 200)")
     p.add_argument("--seed", type=int, default=900_000, help="first episode seed (default 900000)")
-    p.add_argument("--n-envs", type=int, default=8, help="native vector envs per policy (results do not depend on it)")
+    p.add_argument(
+        "--n-envs",
+        type=int,
+        default=32,
+        help="native vector envs per policy (results do not depend on it; slots without an episode left idle, "
+        "so more envs mean larger batches, fewer Python calls per episode)",
+    )
     p.add_argument("--out", type=Path, default=Path("results"))
     p.add_argument("--no-random", action="store_true", help="leave out the random policy (the floor)")
     p.add_argument(
