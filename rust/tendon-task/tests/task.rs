@@ -49,6 +49,14 @@ impl Buffers {
         }
     }
     fn step(&mut self, v: &mut VecEnv<Pinch>, actions: &[f64]) -> Vec<usize> {
+        self.step_masked(v, actions, None).unwrap().into_iter().map(|(i, _)| i).collect()
+    }
+    fn step_masked(
+        &mut self,
+        v: &mut VecEnv<Pinch>,
+        actions: &[f64],
+        active: Option<&[bool]>,
+    ) -> Result<Vec<(usize, tendon_core::CoreError)>, tendon_core::CoreError> {
         let out = StepBuffers {
             obs: &mut self.obs,
             rewards: &mut self.rewards,
@@ -59,7 +67,7 @@ impl Buffers {
             reset: &mut self.reset,
             final_obs: &mut self.final_obs,
         };
-        v.step(actions, out).unwrap().into_iter().map(|(i, _)| i).collect()
+        v.step_masked(actions, active, out)
     }
 }
 
@@ -165,6 +173,48 @@ fn vector_rows_equal_single_envs_on_any_thread_count_in_both_modes() {
             }
             assert!(resets >= 2 * n, "the time limit forced autoresets ({resets})");
         }
+    }
+}
+
+#[test]
+fn masked_steps_leave_inactive_envs_untouched_and_step_the_others_as_alone() {
+    let (n, steps, max) = (3, 60, 20);
+    let d = task().layout().len();
+    for mode in [AutoresetMode::NextStep, AutoresetMode::SameStep] {
+        let reference: Vec<_> = (0..n).map(|i| single_rows(i, 40 + i as u64, steps, max, mode)).collect();
+        let mut v = VecEnv::new(task(), n, 2, mode, max).unwrap();
+        let mut b = Buffers::new(&v);
+        v.reset(&[Some(40), Some(41), Some(42)], &[PinchOptions::default()], &mut b.obs).unwrap();
+        let mut taken = [0usize; 3]; // steps each env has taken
+        for s in 0..steps {
+            let active: Vec<bool> = (0..n).map(|i| (s + i) % 3 != 0).collect();
+            // An inactive env's action row is not read: NaN there is accepted.
+            let actions: Vec<f64> =
+                (0..n).flat_map(|i| if active[i] { action(i, taken[i]) } else { [f64::NAN; 6] }).collect();
+            let before = b.obs.clone();
+            assert!(b.step_masked(&mut v, &actions, Some(&active)).unwrap().is_empty());
+            for i in 0..n {
+                let row = &b.obs[i * d..(i + 1) * d];
+                if !active[i] {
+                    assert_eq!(row, &before[i * d..(i + 1) * d], "{mode:?} step {s}: idle env {i} moved");
+                    assert_eq!(
+                        (b.rewards[i], b.terminated[i], b.truncated[i], b.stepped[i], b.reset[i]),
+                        (0.0, false, false, false, false)
+                    );
+                    continue;
+                }
+                let want = &reference[i].1[taken[i]];
+                assert_eq!(row, &want.obs[..], "{mode:?} step {s}, env {i}");
+                assert_eq!(
+                    (b.rewards[i], b.terminated[i], b.truncated[i]),
+                    (want.reward, want.terminated, want.truncated)
+                );
+                taken[i] += 1;
+            }
+        }
+        assert!(taken.iter().all(|&t| t == 40), "{taken:?}");
+        let e = b.step_masked(&mut v, &vec![0.0; n * 6], Some(&[true; 2])).unwrap_err();
+        assert!(e.to_string().contains("active"), "{e}");
     }
 }
 
