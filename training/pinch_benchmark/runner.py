@@ -134,8 +134,8 @@ def run_policy(
     state, starts = None, active.copy()
     while active.any():
         action, state = policy.act(rows.obs(), state, starts, running)
-        action = np.where(active[:, None], action, 0.0).astype(np.float32)[:n_envs]
-        new, _, term, trunc, info = env.step(action, active[:n_envs])  # idle slots are not simulated
+        # Idle slots are not simulated, nor their action rows read.
+        new, _, term, trunc, info = env.step(np.asarray(action, np.float32)[:n_envs], active[:n_envs])
         rows.set(slice(0, n_envs), new)
         obs = observation_part(rows.obs())
         starts = np.zeros(batch, bool)
