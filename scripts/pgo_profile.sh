@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Regenerates pgo/tendon.profdata, the profile of the profile-guided extension builds
+# Regenerates pgo/<level>.profdata, the profile of the profile-guided extension builds for this
+# machine's CPU level (scripts/cpu_target.sh; TENDON_ENV_CPU=x86-64-v3 for a lower one)
 # (pgo/README.md): builds the extension instrumented (-Cprofile-generate) exactly as
 # scripts/build_wheel.sh builds it (same crates, features and CPU level, so that the symbols match),
 # installs it into a scratch folder, runs pgo/workload.py on it (what training and the benchmarks
@@ -39,6 +40,7 @@ rm -rf "$work/raw"   # the build scripts' own profiles
 "$PY" -m pip install --quiet --no-deps --target "$work/site" "$work"/dist/tendon_env-*.whl
 echo "==> the workload (pgo/workload.py)"
 PYTHONPATH="$work/site" "$PY" pgo/workload.py
-"$profdata" merge --sparse -o pgo/tendon.profdata "$work"/raw/*.profraw
-echo "$made_for" > pgo/made-for
-echo "==> pgo/tendon.profdata ($(du -h pgo/tendon.profdata | cut -f1)), for $made_for"
+out="pgo/$TENDON_ENV_CPU_LEVEL"
+"$profdata" merge --sparse -o "$out.profdata" "$work"/raw/*.profraw
+echo "$made_for" > "$out.made-for"
+echo "==> $out.profdata ($(du -h "$out.profdata" | cut -f1)), for $made_for"

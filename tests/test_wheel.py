@@ -71,23 +71,33 @@ def test_the_wheel_installs_without_rust_and_runs_the_quickstart(tmp_path) -> No
     assert done.stdout.strip().startswith("1.4."), done.stdout
 
 
-def _below_v3(monkeypatch) -> None:
-    """Pretend to be an x86-64 CPU without x86-64-v3, outside the probing child."""
+def _below_v3(monkeypatch, level: str = "x86-64-v3") -> None:
+    """Pretend to be an x86-64 CPU without x86-64-v3, outside the probing child, running a build
+    recorded as compiled for ``level``."""
     from tendon_env import _cpu
 
     monkeypatch.delenv(_cpu.PROBE_ENV, raising=False)
     monkeypatch.setattr(_cpu.platform, "machine", lambda: "x86_64")
     monkeypatch.setattr(_cpu, "has_x86_64_v3", lambda: False)
+    monkeypatch.setattr(_cpu, "build_level", lambda: level)
+
+
+def _sigill_interpreter(monkeypatch, tmp_path) -> Path:
+    """The probing child's interpreter: killed by SIGILL, as a build for a newer CPU is."""
+    from tendon_env import _cpu
+
+    interpreter = tmp_path / "python"
+    interpreter.write_text("#!/bin/sh\nkill -s ILL $$\n")
+    interpreter.chmod(0o755)
+    monkeypatch.setattr(_cpu.sys, "executable", str(interpreter))
+    return interpreter
 
 
 def test_below_x86_64_v3_an_extension_that_dies_of_sigill_is_an_import_error(monkeypatch, tmp_path) -> None:
     from tendon_env import _cpu
 
     _below_v3(monkeypatch)
-    interpreter = tmp_path / "python"  # the probing child: killed by SIGILL, as a v3 build on an old CPU
-    interpreter.write_text("#!/bin/sh\nkill -s ILL $$\n")
-    interpreter.chmod(0o755)
-    monkeypatch.setattr(_cpu.sys, "executable", str(interpreter))
+    interpreter = _sigill_interpreter(monkeypatch, tmp_path)
     with pytest.raises(ImportError, match=r"signal 4\b.*x86-64-v3.*TENDON_ENV_PORTABLE=1"):
         _cpu.check_extension_loads()
     interpreter.write_text("#!/bin/sh\nexit 1\n")  # another failure: left to the real import to report
@@ -112,6 +122,38 @@ def test_numpys_view_of_x86_64_v3_agrees_with_the_kernels() -> None:
 
     flags = next(line for line in Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("flags"))
     script = (ROOT / "scripts" / "cpu_target.sh").read_text()  # the build's own rule: its flag list
-    v3_flags = set(re.search(r"for f in ([a-z0-9_ ]+); do", script).group(1).split())
-    assert {"avx2", "fma", "bmi2", "movbe"} <= v3_flags
-    assert _cpu.has_x86_64_v3() == v3_flags.issubset(flags.split(":", 1)[1].split())
+    v3_flags, v4_flags = (set(m.split()) for m in re.findall(r"if cpu_has ([a-z0-9_ ]+); then", script))
+    assert {"avx2", "fma", "bmi2", "movbe"} <= v3_flags and {"avx512f", "avx512vl"} <= v4_flags
+    cpu = set(flags.split(":", 1)[1].split())
+    assert _cpu.has_x86_64_v3() == v3_flags.issubset(cpu)
+    assert _cpu.has_x86_64_v4() == (v3_flags | v4_flags).issubset(cpu)
+
+
+def test_a_v4_build_on_a_v3_cpu_is_probed_and_a_portable_one_never(monkeypatch, tmp_path) -> None:
+    from tendon_env import _cpu
+
+    monkeypatch.delenv(_cpu.PROBE_ENV, raising=False)
+    monkeypatch.setattr(_cpu.platform, "machine", lambda: "x86_64")
+    monkeypatch.setattr(_cpu, "has_x86_64_v3", lambda: True)
+    monkeypatch.setattr(_cpu, "_has", lambda key, needed: key != "X86_V4")  # v3, no AVX-512
+    assert _cpu.has_x86_64_v4() is False
+    _sigill_interpreter(monkeypatch, tmp_path)
+    monkeypatch.setattr(_cpu, "build_level", lambda: "x86-64-v4")
+    with pytest.raises(ImportError, match=r"signal 4\b.*x86-64-v4 \(AVX-512.*TENDON_ENV_PORTABLE=1"):
+        _cpu.check_extension_loads()
+    monkeypatch.setattr(_cpu, "build_level", lambda: "x86-64-v3")  # a v3 build runs on a v3 CPU: no child
+    _cpu.check_extension_loads()
+    monkeypatch.setattr(_cpu, "has_x86_64_v3", lambda: False)
+    monkeypatch.setattr(_cpu, "build_level", lambda: "x86-64")  # portable: never probed
+    _cpu.check_extension_loads()
+
+
+def test_the_level_read_from_the_extensions_file_is_the_one_it_was_compiled_for() -> None:
+    from tendon_env import _core, _cpu
+
+    assert _core.CPU_LEVEL in ("x86-64", "x86-64-v3", "x86-64-v4")
+    assert _cpu.build_level() == _core.CPU_LEVEL  # read from the file, without loading it
+    if _core.CPU_LEVEL == "x86-64-v4":  # this CPU runs the build, so it has the level
+        assert _cpu.has_x86_64_v4() is not False
+    if _core.CPU_LEVEL != "x86-64":
+        assert _cpu.has_x86_64_v3() is not False

@@ -11,7 +11,7 @@ import gymnasium as gym
 
 from ._cpu import check_extension_loads
 
-check_extension_loads()  # an ImportError, not SIGILL, for an x86-64-v3 build on an older CPU
+check_extension_loads()  # an ImportError, not SIGILL, for a v3 or v4 build on an older CPU
 
 from . import _core, control  # noqa: E402
 from .envs import FingerCartesianEnv, FingerJointEnv, PinchEnv, nominal_conditions  # noqa: E402

@@ -11,6 +11,7 @@ from typing_extensions import Self, final
 __all__ = [
     "BODIES",
     "CARTESIAN_LAWS",
+    "CPU_LEVEL",
     "JOINT_LAWS",
     "PINCH_GROUPS",
     "PLANTS",
@@ -49,6 +50,8 @@ PLANTS: Final[list[str]]
 PINCH_GROUPS: Final[list[str]]
 #: The scene's bodies, in the order of ``bodies()`` and the rows of ``body_poses()``.
 BODIES: Final[list[str]]
+#: The x86-64 level the extension was compiled for: ``x86-64-v4``, ``x86-64-v3`` or ``x86-64``.
+CPU_LEVEL: Final[str]
 
 _F64 = npt.NDArray[np.float64]
 

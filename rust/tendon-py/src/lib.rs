@@ -21,6 +21,26 @@ use pyo3::prelude::*;
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
+/// The x86-64 level this extension was compiled for, as a marker in its bytes: the package reads
+/// it from the file before loading it (python/tendon_env/_cpu.py), so that a build for a newer CPU
+/// becomes an ImportError instead of SIGILL. `tendon_env._core.CPU_LEVEL` is the level.
+const CPU_MARKER: &str = if cfg!(all(
+    target_feature = "avx512f",
+    target_feature = "avx512bw",
+    target_feature = "avx512cd",
+    target_feature = "avx512dq",
+    target_feature = "avx512vl",
+    target_feature = "avx2",
+    target_feature = "fma",
+    target_feature = "bmi2"
+)) {
+    "tendon-env-cpu-level=x86-64-v4;"
+} else if cfg!(all(target_feature = "avx2", target_feature = "fma", target_feature = "bmi2")) {
+    "tendon-env-cpu-level=x86-64-v3;"
+} else {
+    "tendon-env-cpu-level=x86-64;"
+};
+
 /// How many rapier worlds this process has built (a diagnostic: importing tendon_env builds none).
 #[pyfunction]
 fn scene_builds() -> u64 {
@@ -63,5 +83,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CARTESIAN_LAWS", tendon_core::CartesianLaw::NAMES.to_vec())?;
     m.add("PLANTS", tendon_sim::PlantKind::NAMES.to_vec())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    let level = CPU_MARKER.trim_start_matches("tendon-env-cpu-level=").trim_end_matches(';');
+    m.add("CPU_LEVEL", level)?;
     Ok(())
 }
