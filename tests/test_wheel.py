@@ -71,15 +71,20 @@ def test_the_wheel_installs_without_rust_and_runs_the_quickstart(tmp_path) -> No
     assert done.stdout.strip().startswith("1.4."), done.stdout
 
 
-def _below_v3(monkeypatch, level: str = "x86-64-v3") -> None:
-    """Pretend to be an x86-64 CPU without x86-64-v3, outside the probing child, running a build
-    recorded as compiled for ``level``."""
+def _pretend(monkeypatch, has_v3: bool, level: str) -> None:
+    """Pretend to be an x86-64 CPU with or without x86-64-v3, outside the probing child, running a
+    build compiled for ``level``."""
     from tendon_env import _cpu
 
     monkeypatch.delenv(_cpu.PROBE_ENV, raising=False)
     monkeypatch.setattr(_cpu.platform, "machine", lambda: "x86_64")
-    monkeypatch.setattr(_cpu, "has_x86_64_v3", lambda: False)
+    monkeypatch.setattr(_cpu, "has_x86_64_v3", lambda: has_v3)
     monkeypatch.setattr(_cpu, "build_level", lambda: level)
+
+
+def _below_v3(monkeypatch) -> None:
+    """A CPU without x86-64-v3 running a v3 build."""
+    _pretend(monkeypatch, False, "x86-64-v3")
 
 
 def _sigill_interpreter(monkeypatch, tmp_path) -> Path:
@@ -132,13 +137,10 @@ def test_numpys_view_of_x86_64_v3_agrees_with_the_kernels() -> None:
 def test_a_v4_build_on_a_v3_cpu_is_probed_and_a_portable_one_never(monkeypatch, tmp_path) -> None:
     from tendon_env import _cpu
 
-    monkeypatch.delenv(_cpu.PROBE_ENV, raising=False)
-    monkeypatch.setattr(_cpu.platform, "machine", lambda: "x86_64")
-    monkeypatch.setattr(_cpu, "has_x86_64_v3", lambda: True)
+    _pretend(monkeypatch, True, "x86-64-v4")
     monkeypatch.setattr(_cpu, "_has", lambda key, needed: key != "X86_V4")  # v3, no AVX-512
     assert _cpu.has_x86_64_v4() is False
     _sigill_interpreter(monkeypatch, tmp_path)
-    monkeypatch.setattr(_cpu, "build_level", lambda: "x86-64-v4")
     with pytest.raises(ImportError, match=r"signal 4\b.*x86-64-v4 \(AVX-512.*TENDON_ENV_PORTABLE=1"):
         _cpu.check_extension_loads()
     monkeypatch.setattr(_cpu, "build_level", lambda: "x86-64-v3")  # a v3 build runs on a v3 CPU: no child
