@@ -149,3 +149,53 @@ fn an_implicit_stiffness_adds_dt2_k_to_the_mass_matrix_and_an_empty_one_nothing(
         }
     }
 }
+
+/// Patch 0006 keeps the energy guard's vectors (it runs when dt·max|q̇| ≥ 1e-3) across steps
+/// instead of allocating them in every step. What a step leaves in them must not reach the next
+/// one: a world restored from bytes (the vectors are not serialized, so they start empty and are
+/// allocated on use) steps bit for bit as the world it was taken from, whose vectors are warm.
+#[test]
+fn the_energy_guard_vectors_carry_nothing_from_one_step_to_the_next() {
+    let (mut a, h) = stepped(20);
+    let (mb, _) = a.multibody_joints.get_mut(h.joints[0]).unwrap();
+    // [rad/s]: dt·max|q̇| = 6e-3 at dt = 1 ms, so the guard runs.
+    mb.generalized_velocity_mut().copy_from_slice(&[3.0, -4.0, 5.0, -6.0]);
+    a.step(&mut PhysicsPipeline::new()); // the guard's vectors now hold this step's values
+    let mut b: World = postcard::from_bytes(&postcard::to_allocvec(&a).unwrap()).unwrap();
+    let (mut pa, mut pb) = (PhysicsPipeline::new(), PhysicsPipeline::new());
+    let before = state(&a, &h);
+    for _ in 0..10 {
+        a.step(&mut pa);
+        b.step(&mut pb);
+        assert_eq!(state(&a, &h), state(&b, &h));
+    }
+    let (mb, _) = a.multibody_joints.get(h.joints[0]).unwrap();
+    assert!(1e-3 * mb.generalized_velocity().amax() >= 1e-3, "the guard still runs after the last step");
+    assert_ne!(state(&a, &h), before);
+}
+
+/// Patch 0007 replaces a joint-limit constraint by an empty one while its joint is within its
+/// limits. Past a limit the constraint must still act: the three flexion joints driven into
+/// their lower limits (extension, away from the object) are held at them.
+#[test]
+fn a_joint_driven_past_its_limit_is_still_held_by_it() {
+    let limits = SimParams::default().core.geometry.joint_limits_rad;
+    let (mut w, h) = stepped(20);
+    let mut pipeline = PhysicsPipeline::new();
+    let mut worst = [f64::NEG_INFINITY; 4]; // the deepest excursion past each limit [rad]
+    for _ in 0..400 {
+        // [rad/s], set before every step: 0.4 s of it would carry the joints 3.2 rad.
+        let (mb, _) = w.multibody_joints.get_mut(h.joints[0]).unwrap();
+        mb.generalized_velocity_mut().copy_from_slice(&[0.0, -8.0, -8.0, -8.0]);
+        w.step(&mut pipeline);
+        let (q, _) = tendon_sim::sensing::joint_state(&w, &h);
+        for i in 0..4 {
+            worst[i] = worst[i].max(limits[i][0] - q[i]).max(q[i] - limits[i][1]);
+        }
+    }
+    let (q, _) = tendon_sim::sensing::joint_state(&w, &h);
+    for (i, bound) in [(1, limits[1][0]), (2, limits[2][0]), (3, limits[3][0])] {
+        assert!(worst[i] > 0.0 && worst[i] < 0.02, "joint {i}: {} rad past its limit at most", worst[i]);
+        assert!((q[i] - bound).abs() < 0.02, "joint {i} held at {bound} rad: {}", q[i]);
+    }
+}
