@@ -14,7 +14,13 @@ pgo_build="$(pgo_fingerprint)"
 if [ "${TENDON_ENV_PGO:-1}" != 0 ]; then
     pgo_made_for="$(cat "pgo/$pgo_name.made-for" 2>/dev/null || true)"
     if [ -f "$pgo_profile" ] && [ "$pgo_made_for" = "$pgo_build" ]; then
-        export RUSTFLAGS="${RUSTFLAGS:+$RUSTFLAGS }-Cprofile-use=$pgo_profile"
+        # With the profile LLVM knows that the small loops of a 4-dof chain (nalgebra's LU
+        # solves, column axpys) run 1-4 times, and by default vectorizes loops expected to run
+        # fewer than 16 times only as masked iterations (the tail folded into AVX masks, whose
+        # stores the next iteration's loads wait for). With the threshold at 2 they are costed
+        # as ordinary loops: scalar, or vectors with a scalar remainder. The same operations on
+        # the same values: bit-identical. Measured in pgo/README.md.
+        export RUSTFLAGS="${RUSTFLAGS:+$RUSTFLAGS }-Cprofile-use=$pgo_profile -Cllvm-args=-vectorizer-min-trip-count=2"
         echo "==> profile-guided build (pgo/$pgo_name.profdata)"
     else
         echo "==> not profile-guided: no pgo/$pgo_name.profdata made for this build, $pgo_build" \
