@@ -503,3 +503,30 @@ def test_the_shipped_config_trains_as_retrain_sh_runs_it(tmp_path) -> None:
         assert type(m._model.policy).__name__ == {"asymmetric": "AsymmetricActorCriticPolicy"}.get(
             cfg.get("policy"), "ActorCriticPolicy"
         )
+
+
+def test_the_stiffness_sweep_counts_the_per_episode_choice_and_refuses_benchmark_seeds() -> None:
+    stiffness = _training_module("stiffness")
+    results = {
+        300.0: {1: True, 2: False, 3: False},
+        600.0: {1: False, 2: True, 3: False},
+        1333.0: {1: True, 2: False, 3: False},
+    }
+    assert stiffness.chosen(results, (300.0,)) == 1 / 3
+    assert stiffness.chosen(results, (300.0, 600.0)) == 2 / 3
+    assert stiffness.chosen(results, (300.0, 1333.0)) == 1 / 3
+    assert stiffness.best_pair(results) == ((300.0, 600.0), 2 / 3)
+    script = str(ROOT / "training" / "stiffness.py")
+    done = subprocess.run(
+        [sys.executable, script, "--tier", "default", "--episodes", "2", "--seed", "300000", "--kcp", "300", "1333"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert lines[0] == "scripted on default, seeds 300000–300001" and len(lines) == 5, lines
+    assert lines[1].startswith("  kcp 300 N/m: success ") and lines[2].startswith("  kcp 1333 N/m: success ")
+    for bad in (["--seed", "899999"], ["--kcp", "300"], ["--episodes", "0"]):
+        refused = subprocess.run([sys.executable, script, *bad], capture_output=True, text=True, timeout=120)
+        assert refused.returncode == 2 and bad[0] in refused.stderr, refused.stderr
