@@ -14,11 +14,12 @@ from __future__ import annotations
 import argparse
 import itertools
 
-from pinch_benchmark.policies import Policy  # the benchmark's package, beside this script
+from pinch_benchmark.cli import BENCHMARK_SEED  # the benchmark's package, beside this script
+from pinch_benchmark.policies import Policy
 from pinch_benchmark.runner import run_policy
 
-#: The benchmark's seeds (``training/benchmark.py --seed`` 900000 and up): this script refuses them.
-BENCHMARK_SEEDS = range(900_000, 1_000_000)
+#: The benchmark's seeds (``training/benchmark.py --seed`` and up): this script refuses them.
+BENCHMARK_SEEDS = range(BENCHMARK_SEED, 1_000_000)
 
 #: Success per kcp [N/m], per seed.
 Sweep = dict[float, dict[int, bool]]

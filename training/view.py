@@ -19,6 +19,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from pinch_benchmark.cli import BENCHMARK_SEED  # noqa: E402
 from pinch_benchmark.policies import Policy  # noqa: E402
 from pinch_benchmark.recordings import record_episode  # noqa: E402
 from tendon_env.envs.pinch import TIERS  # noqa: E402
@@ -29,7 +30,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--policy", required=True, help="as training/benchmark.py --policy")
     p.add_argument("--tier", default="default", choices=list(TIERS))
     p.add_argument(
-        "--seed", type=int, default=900_000, help="the episode's seed (default 900000, the benchmark's first)"
+        "--seed",
+        type=int,
+        default=BENCHMARK_SEED,
+        help=f"the episode's seed (default {BENCHMARK_SEED}, the benchmark's first)",
     )
     p.add_argument("--out", type=Path, default=Path("episode.rrd"), help="the recording (default episode.rrd)")
     p.add_argument("--serve", action="store_true", help="serve rerun's web viewer on 127.0.0.1 after recording")

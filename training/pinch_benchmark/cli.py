@@ -53,6 +53,10 @@ from .report import episodes_csv, markdown
 from .runner import Results, run_policy
 from .stats import metrics
 
+#: The benchmark's first episode seed: its episodes are seeds 900000 and up, which no training,
+#: evaluation or validation run uses.
+BENCHMARK_SEED = 900_000
+
 
 def parser() -> argparse.ArgumentParser:
     """The command line of ``training/benchmark.py``."""
@@ -62,7 +66,7 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--tier", action="append", choices=list(TIERS), help="a tier to run (repeatable; default: all)")
     p.add_argument("--episodes", type=int, default=200, help="episodes per policy and tier (default 200)")
-    p.add_argument("--seed", type=int, default=900_000, help="first episode seed (default 900000)")
+    p.add_argument("--seed", type=int, default=BENCHMARK_SEED, help=f"first episode seed (default {BENCHMARK_SEED})")
     p.add_argument(
         "--n-envs",
         type=int,
