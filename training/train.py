@@ -48,6 +48,7 @@ from tendon_env.asymmetric import AsymmetricActorCriticPolicy
 from tendon_env.residual import CONFIG_KEYS as RESIDUAL_KEYS
 from tendon_env.residual import Residual, ResidualVecEnv, residual_kwargs
 from tendon_env.sb3 import TendonVecEnv
+from tendon_env.scripted import spec_of_env_kwargs
 
 ALGOS = {"ppo": PPO, "sac": SAC}
 KEYS = {
@@ -103,7 +104,7 @@ def load_config(path: Path) -> dict[str, Any]:
     if res is not None:  # unknown keys and bad values, named by residual_kwargs and Residual
         for deploy in (False, True):
             try:
-                Residual(**residual_kwargs(res, deploy))
+                Residual(spec_of_env_kwargs(cfg.get("env_kwargs")), **residual_kwargs(res, deploy))
             except ValueError as e:
                 raise SystemExit(f"{path}: {'residual deploy_smoothing: ' if deploy else ''}{e}") from None
     seeds = cfg.get("ensemble_seeds")

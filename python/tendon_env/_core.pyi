@@ -216,7 +216,14 @@ class PinchSpec:
         observation is then the true one, bit for bit."""
     @property
     def action_len(self) -> int:
-        """Length of an action."""
+        """Length of an action: 6 (x_d, f_d), or 7 with a stiffness range (then kcp)."""
+    @property
+    def stiffness_range_n_per_m(self) -> list[float] | None:
+        """The range of the Cartesian stiffness kcp (eq. 27) that the seventh action component
+        sets, log-uniformly [N/m]; None: no such component."""
+    @property
+    def nominal_stiffness_n_per_m(self) -> float:
+        """The Cartesian stiffness kcp when no action sets it (the sim parameters') [N/m]."""
     @property
     def action_low(self) -> _F64:
         """Lower bounds of the action."""
@@ -244,9 +251,13 @@ class PinchSpec:
     def targets_of(self, actions: Any) -> _F64:
         """The Cartesian targets x_d [m], ẋ_d [m/s], f_d [N] (9 values) of an action, or (n, 9)
         of n actions; actions are clipped into their bounds."""
-    def action_of(self, x_d: Any, f_d: Any) -> _F64:
+    def stiffness_of(self, actions: Any) -> Any:
+        """The Cartesian stiffness kcp of eq. (27) [N/m] an action sets (a float), or n actions
+        ((n,)): the seventh component's, or the nominal one without a stiffness range."""
+    def action_of(self, x_d: Any, f_d: Any, stiffness_n_per_m: float | None = None) -> _F64:
         """The actions whose targets are x_d [m] and f_d [N] (each (3,) or (n, 3)), clipped into
-        the action bounds: (6,) or (n, 6)."""
+        the action bounds: (action_len,) or (n, action_len); with a stiffness range the seventh
+        component sets stiffness_n_per_m (None: the nominal stiffness) [N/m]."""
 
 @final
 class Pinch:

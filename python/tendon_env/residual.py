@@ -2,7 +2,8 @@
 
 Residual reinforcement learning (Johannink et al., ICRA 2019; Silver et al., 2018) learns an
 additive correction to a hand-designed controller instead of the whole behaviour. Here the base is
-:class:`~tendon_env.scripted.ScriptedPinch`; the agent's action ``r`` in [−1, 1]⁶ changes the base's
+:class:`~tendon_env.scripted.ScriptedPinch`; the agent's action ``r`` in [−1, 1]ⁿ (n the env's action
+length: 6, or 7 with a stiffness action) changes the base's
 normalised action ``b`` to ``clip(b + scale · r, −1, 1)`` — in every phase, or only while the base
 holds the object (``during="hold"``: the approach and the contact detection stay the scripted ones,
 exploration noise cannot knock the object off its support). ``smoothing`` β low-passes the residual,
@@ -13,7 +14,7 @@ the filter, 4 with β = 0.8). ``obs_filter`` α low-passes the observation the a
 inputs rather than its output; the base still reads the raw one). A policy can be deployed behind a
 heavier output filter than it was trained with (a config's ``deploy_smoothing``,
 :func:`residual_kwargs`). The agent observes the env's (filtered) observation followed by ``b`` and
-the base's phase (0 approach, 1 hold; ``EXTRA_FIELDS``), so it knows what it corrects. A zero
+the base's phase (0 approach, 1 hold; :func:`extra_fields`), so it knows what it corrects. A zero
 residual *is* the scripted grasp, bit for bit.
 
 :class:`Residual` holds the rule (used by the benchmark on raw observations);
@@ -37,17 +38,16 @@ from gymnasium import spaces
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
 
-from . import _core
 from .scripted import ScriptedPinch
 
-#: Length of the pinch task's action (its spec's; no world is built).
-ACTION_LEN = _core.PinchSpec().action_len
 
-#: Fields the residual appends to the env's observation, in order: name, size, low, high —
-#: what the base does (its normalised action, and its phase: 0 approach, 1 hold). The base's
-#: filtered grip force, force correction and learnt sensor-noise σ were tried as well: no
-#: better on `hard` (0.46–0.54 evaluation success over 2M steps, against 0.48–0.56 without).
-EXTRA_FIELDS = (("base_action", ACTION_LEN, -1.0, 1.0), ("base_hold", 1, 0.0, 1.0))
+def extra_fields(action_len: int) -> tuple[tuple[str, int, float, float], ...]:
+    """Fields the residual appends to the env's observation, in order: name, size, low, high —
+    what the base does (its normalised action of ``action_len`` components, and its phase: 0
+    approach, 1 hold). The base's filtered grip force, force correction and learnt sensor-noise σ
+    were tried as well: no better on `hard` (0.46–0.54 evaluation success over 2M steps, against
+    0.48–0.56 without)."""
+    return (("base_action", action_len, -1.0, 1.0), ("base_hold", 1, 0.0, 1.0))
 
 
 class Residual:
@@ -63,6 +63,8 @@ class Residual:
             env observation the agent sees, ōₜ = α oₜ + (1 − α) ōₜ₋₁ (ō = o at an episode's
             start; 1: none); the base always reads the raw observation [1].
         history: how many of its last augmented observations the agent sees, newest first (≥ 1).
+        stiffness_n_per_m: the base's Cartesian stiffness on an env with a stiffness action
+            (:class:`ScriptedPinch`'s argument; None: the nominal one) [N/m].
     """
 
     def __init__(
@@ -73,6 +75,7 @@ class Residual:
         smoothing: float = 0.0,
         obs_filter: float = 1.0,
         history: int = 1,
+        stiffness_n_per_m: float | None = None,
     ) -> None:
         if during not in ("all", "hold"):
             raise ValueError(f"residual during must be 'all' or 'hold', got {during!r}")
@@ -88,17 +91,17 @@ class Residual:
             s = np.asarray(scale, dtype=np.float64)
         except (TypeError, ValueError):
             s = np.full(1, np.nan)
-        n = ACTION_LEN
+        self.base = ScriptedPinch(env, stiffness_n_per_m=stiffness_n_per_m)
+        self.action_len = n = int(self.base.spec.action_len)
         if s.shape not in ((), (n,)) or not np.all(np.isfinite(s)) or np.any(s <= 0) or np.any(s > 2):
             raise ValueError(f"residual scale must be a number or {n} numbers in (0, 2], got {scale!r}")
         self.scale = np.broadcast_to(s, (n,)).astype(np.float32)
-        self.base = ScriptedPinch(env)
 
     def observe(
         self, obs: np.ndarray, state: dict[str, np.ndarray] | None, starts: np.ndarray
     ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Runs the base on observations (N, obs_len) (``starts``: envs whose episode began) and
-        returns the agent's observations (N, history · (obs_len + 7)) and the new state (of dict
+        returns the agent's observations (N, history · (obs_len + action length + 1)) and the new state (of dict
         observations: the agent's under ``"observation"``, the privileged block as it came)."""
         if isinstance(obs, dict):
             aug, state = self.observe(obs["observation"], state, starts)
@@ -149,7 +152,7 @@ class Residual:
             inner = self.observation_space(space["observation"])
             return spaces.Dict({"observation": inner, "privileged": space["privileged"]})
         assert isinstance(space, spaces.Box)
-        low, high = _extra_bounds()
+        low, high = self._extra_bounds()
         low, high = np.concatenate([space.low, low]), np.concatenate([space.high, high])
         return spaces.Box(np.tile(low, self.history), np.tile(high, self.history), dtype=np.float32)
 
@@ -157,22 +160,22 @@ class Residual:
         """The agent's observation layout, given the env's: the newest frame's fields by name, the
         older frames together under ``"history"``."""
         out, at = dict(layout), max(s.stop for s in layout.values())
-        for name, k, _, _ in EXTRA_FIELDS:
+        for name, k, _, _ in extra_fields(self.action_len):
             out[name] = slice(at, at + k)
             at += k
         if self.history > 1:
             out["history"] = slice(at, at * self.history)
         return out
 
-
-def _extra_bounds() -> tuple[np.ndarray, np.ndarray]:
-    low = np.concatenate([np.full(k, lo) for _, k, lo, _ in EXTRA_FIELDS]).astype(np.float32)
-    high = np.concatenate([np.full(k, hi) for _, k, _, hi in EXTRA_FIELDS]).astype(np.float32)
-    return low, high
+    def _extra_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        fields = extra_fields(self.action_len)
+        low = np.concatenate([np.full(k, lo) for _, k, lo, _ in fields]).astype(np.float32)
+        high = np.concatenate([np.full(k, hi) for _, k, _, hi in fields]).astype(np.float32)
+        return low, high
 
 
 #: The keys of a training config's ``residual`` mapping (training/train.py).
-CONFIG_KEYS = ("scale", "during", "smoothing", "obs_filter", "history", "deploy_smoothing")
+CONFIG_KEYS = ("scale", "during", "smoothing", "obs_filter", "history", "stiffness_n_per_m", "deploy_smoothing")
 
 
 def residual_kwargs(config: dict[str, Any], deploy: bool) -> dict[str, Any]:
@@ -198,7 +201,8 @@ class ResidualVecEnv(VecEnvWrapper):
     """
 
     def __init__(self, venv: VecEnv, **residual: Any) -> None:
-        """``residual``: :class:`Residual`'s keyword arguments (scale, during, smoothing, obs_filter, history)."""
+        """``residual``: :class:`Residual`'s keyword arguments (scale, during, smoothing, obs_filter, history,
+        stiffness_n_per_m)."""
         self.residual = Residual(venv, **residual)
         super().__init__(
             venv,
@@ -214,7 +218,7 @@ class ResidualVecEnv(VecEnvWrapper):
 
     @property
     def base_action(self) -> np.ndarray:
-        """The scripted grasp's action (N, 6) on the current observations (after a reset or step)."""
+        """The scripted grasp's action (N, action length) on the current observations (after a reset or step)."""
         if self._state is None:
             raise RuntimeError("reset() the residual env first")
         return self._state["base_action"]

@@ -24,7 +24,9 @@ from .observation import observation_part
 
 def task_spec(env: Any, sim_params: dict[str, Any] | None = None) -> Any:
     """The task spec of a single env, vector env or SB3 VecEnv (``task_spec``, also through
-    wrappers), or the default Pinch-v1 spec (with ``sim_params``) for None."""
+    wrappers), a spec itself, or the default Pinch-v1 spec (with ``sim_params``) for None."""
+    if isinstance(env, _core.PinchSpec):
+        return env
     seen = set()
     while env is not None and id(env) not in seen:
         seen.add(id(env))
@@ -36,6 +38,18 @@ def task_spec(env: Any, sim_params: dict[str, Any] | None = None) -> Any:
     from ._convert import plain
 
     return _core.PinchSpec(None, plain(sim_params))
+
+
+def spec_of_env_kwargs(env_kwargs: dict[str, Any] | None) -> Any:
+    """The task spec of an env made with these keyword arguments (a training config's
+    ``env_kwargs``), without building it: their config fields and ``sim_params`` (a ``tier``
+    only draws conditions; the action map, a stiffness action included, is in the fields)."""
+    from ._convert import plain
+
+    kw = dict(env_kwargs or {})
+    fields = set(_core.PinchSpec().config())
+    config = {k: v for k, v in kw.items() if k in fields}
+    return _core.PinchSpec(plain(config) or None, plain(kw.get("sim_params")))
 
 
 class ScriptedPinch:
@@ -55,8 +69,8 @@ class ScriptedPinch:
     grip presses ``slip_boost`` harder (within the task's ±20 % band).
 
     Args:
-        env: the env it acts on (single, vector or SB3 VecEnv), for its configuration (action
-            boxes); None: the default Pinch-v1 configuration.
+        env: the env it acts on (single, vector or SB3 VecEnv) or its ``PinchSpec``, for its
+            configuration (action boxes, stiffness action); None: the default Pinch-v1 one.
         sim_params: the env's tendon-sim parameters, if not the defaults (scene geometry).
         approach_speed_m_s: how fast x_d descends in the last ``slow_zone_m`` above the
             expected contact [m/s].
@@ -73,6 +87,10 @@ class ScriptedPinch:
         max_correction: bound of the correction, relative to the target [1].
         slip_speed_m_s: object speed that counts as slipping [m/s].
         slip_boost: relative extra grip while slipping [1].
+        stiffness_n_per_m: the Cartesian stiffness kcp of eq. (27) the grasp sets on an env
+            with a stiffness action (``stiffness_range_n_per_m``), fixed over the episode; None:
+            the nominal one, the paper's 1333 N/m unless ``sim_params`` change it [N/m]. Ignored
+            by an env without a stiffness action (its kcp is the sim parameters').
     """
 
     def __init__(
@@ -92,8 +110,14 @@ class ScriptedPinch:
         max_correction: float = 0.5,
         slip_speed_m_s: float = 0.02,
         slip_boost: float = 0.1,
+        stiffness_n_per_m: float | None = None,
     ) -> None:
         self._spec = task_spec(env, sim_params)
+        if stiffness_n_per_m is not None and not (
+            isinstance(stiffness_n_per_m, (int, float)) and np.isfinite(stiffness_n_per_m) and stiffness_n_per_m > 0
+        ):
+            raise ValueError(f"stiffness_n_per_m must be a finite number > 0 [N/m], got {stiffness_n_per_m!r}")
+        self.stiffness_n_per_m = None if stiffness_n_per_m is None else float(stiffness_n_per_m)
         self.layout = {f["name"]: slice(f["start"], f["stop"]) for f in self._spec.observation_fields()}
         self.pad_top = np.asarray(self._spec.thumb_pad_top_m, dtype=np.float64)
         self.tip_radius = self._spec.tip_pad_radius_m
@@ -109,6 +133,11 @@ class ScriptedPinch:
         self.max_correction = max_correction
         self.slip_speed = slip_speed_m_s
         self.slip_boost = slip_boost
+
+    @property
+    def spec(self) -> Any:
+        """The task spec it acts on (action map, observation layout)."""
+        return self._spec
 
     def initial_state(self, n: int) -> dict[str, np.ndarray]:
         """Per-env state: phase (0 approach, 1 hold), the held x_d, the filtered grip force and
@@ -127,7 +156,7 @@ class ScriptedPinch:
 
     def to_action(self, x_d: np.ndarray, f_d: np.ndarray) -> np.ndarray:
         """SI targets (N, 3) → normalised actions (N, action length) by the task's inverse action map."""
-        return self._spec.action_of(np.atleast_2d(x_d), np.atleast_2d(f_d)).astype(np.float32)
+        return self._spec.action_of(np.atleast_2d(x_d), np.atleast_2d(f_d), self.stiffness_n_per_m).astype(np.float32)
 
     def predict(
         self,

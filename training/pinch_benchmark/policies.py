@@ -9,7 +9,7 @@ import numpy as np
 
 import tendon_env
 from tendon_env.observation import true_observation
-from tendon_env.scripted import ScriptedPinch
+from tendon_env.scripted import ScriptedPinch, spec_of_env_kwargs
 
 #: The privileged policies' prefix: ``privileged:SPEC`` is policy SPEC fed the true observation.
 PRIVILEGED = "privileged:"
@@ -111,7 +111,9 @@ class Policy:
         if cfg.get("residual") is not None:  # a correction on top of the scripted grasp
             from tendon_env.residual import Residual, residual_kwargs
 
-            self._residual = Residual(**residual_kwargs(cfg["residual"], deploy=True))
+            # The action map of the env it was trained on (a stiffness action adds a component).
+            spec = spec_of_env_kwargs(cfg.get("env_kwargs"))
+            self._residual = Residual(spec, **residual_kwargs(cfg["residual"], deploy=True))
             algo = f"{algo}+scripted"
         self.name = f"oracle:{algo}:{name}" if self.privileged_network else f"{algo}:{name}"
 

@@ -90,6 +90,12 @@ def _spaces(spec: Any) -> str:
     |---|---|---|---|
     | 0–2 | endpoint target x_d | ``workspace_center_m + a·workspace_half_m`` = {x_box} | m |
     | 3–5 | endpoint force f_d (on the object) | [-1, 1] affine onto [``force_low_n``, ``force_high_n``] = {f_box} | N |
+    | 6 | stiffness kcp of eq. (27), with ``stiffness_range_n_per_m=[lo, hi]`` | ``lo·(hi/lo)^((a + 1)/2)`` | N/m |
+
+    Index 6 is a variable-impedance action: log-uniform over the range (a = 0 is the geometric
+    mean), acting after the action latency as the rest of the action. Without a range the
+    action has six components and kcp is ``sim_params``' ``core.cartesian.kcp_n_per_m`` (the
+    paper's 1333 N/m).
 
     ## Observation space — ``Box(low, high, ({fields[-1]["stop"]},), float32)``, SI units
 

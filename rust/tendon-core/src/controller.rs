@@ -171,6 +171,25 @@ impl Controller {
         self.law = law;
     }
 
+    /// Sets the Cartesian stiffness kcp of eq. (27) [N/m] (a variable-impedance action); the
+    /// filter state is kept, the other gains are unchanged.
+    pub fn set_cartesian_stiffness(&mut self, kcp_n_per_m: f64) -> Result<()> {
+        if !(kcp_n_per_m.is_finite() && kcp_n_per_m >= 0.0) {
+            return Err(CoreError::InvalidParameter {
+                field: "cartesian.kcp_n_per_m".into(),
+                value: kcp_n_per_m.to_string(),
+                reason: "must be finite and >= 0".into(),
+            });
+        }
+        self.cartesian_gains.kcp_n_per_m = kcp_n_per_m;
+        Ok(())
+    }
+
+    /// The Cartesian gains in use (eq. 27 and the law's).
+    pub fn cartesian_gains(&self) -> &CartesianGains {
+        &self.cartesian_gains
+    }
+
     /// The routing.
     pub fn routing(&self) -> &Routing {
         &self.routing

@@ -1,9 +1,10 @@
 //! `tendon_env._core.PinchSpec` (the pinch task's spec, built without a world) and the tiers.
 
 use numpy::{PyArray1, PyArrayMethods};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use tendon_task::{InfoRecord, PinchInfo, PinchSpec, ACTION_LEN, REWARD_TERMS};
+use tendon_task::{InfoRecord, PinchInfo, PinchSpec, MAX_ACTION_LEN, REWARD_TERMS};
 
 use crate::convert::{check_rank, config_of, from_py, layout_list, real_array, to_py_value};
 use crate::errors::{guard, IntoPy};
@@ -79,10 +80,24 @@ impl PyPinchSpec {
         self.spec.config().sensing_is_ideal()
     }
 
-    /// Length of an action.
+    /// Length of an action: 6 (x_d, f_d), or 7 with a stiffness range (then kcp).
     #[getter]
     fn action_len(&self) -> usize {
-        ACTION_LEN
+        self.spec.action_len()
+    }
+
+    /// The range of the Cartesian stiffness kcp (eq. 27) that the seventh action component sets,
+    /// log-uniformly [N/m]; None: no such component.
+    #[getter]
+    fn stiffness_range_n_per_m(&self) -> Option<[f64; 2]> {
+        self.spec.config().stiffness_range_n_per_m
+    }
+
+    /// The Cartesian stiffness kcp of eq. (27) when no action sets it: the sim parameters'
+    /// `core.cartesian.kcp_n_per_m` [N/m].
+    #[getter]
+    fn nominal_stiffness_n_per_m(&self) -> f64 {
+        self.spec.nominal_stiffness_n_per_m()
     }
 
     /// Lower bounds of the action.
@@ -133,16 +148,14 @@ impl PyPinchSpec {
         self.spec.tip_radius_m()
     }
 
-    /// The targets x_d [m], ẋ_d [m/s], f_d [N] (9 values) of an action, or (n, 9) of n actions.
+    /// The targets x_d [m], ẋ_d [m/s], f_d [N] (9 values) of an action, or (n, 9) of n actions
+    /// (each of `action_len` components).
     fn targets_of<'py>(&self, py: Python<'py>, actions: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
-            let (shape, v) = real_array(actions, "actions")?;
-            let n = rows(&shape, ACTION_LEN, "actions")?;
-            let mut out: Vec<f64> = Vec::with_capacity(v.len() / ACTION_LEN * 9);
-            for a in v.chunks(ACTION_LEN) {
-                let a: [f64; ACTION_LEN] = std::array::from_fn(|k| a[k]);
-                tendon_core::error::check_finite("actions", &a).py()?;
-                let t = self.spec.targets_of(&a);
+            let (n, rows_) = self.actions(actions)?;
+            let mut out: Vec<f64> = Vec::with_capacity(rows_.len() * 9);
+            for a in &rows_ {
+                let t = self.spec.targets_of(&std::array::from_fn(|k| a[k]));
                 out.extend(t.x_d.iter().chain(t.xdot_d.iter()).chain(t.f_d.iter()));
             }
             let arr = PyArray1::from_vec(py, out);
@@ -153,13 +166,32 @@ impl PyPinchSpec {
         })
     }
 
+    /// The Cartesian stiffness kcp of eq. (27) [N/m] that an action sets (a float), or n actions
+    /// ((n,)): the seventh component's, or the nominal one without a stiffness range.
+    fn stiffness_of<'py>(&self, py: Python<'py>, actions: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let (n, rows_) = self.actions(actions)?;
+            let k: Vec<f64> = rows_
+                .iter()
+                .map(|a| self.spec.stiffness_of(a).unwrap_or(self.spec.nominal_stiffness_n_per_m()))
+                .collect();
+            Ok(match n {
+                Some(_) => PyArray1::from_vec(py, k).into_any(),
+                None => k[0].into_pyobject(py)?.into_any(),
+            })
+        })
+    }
+
     /// The actions whose targets are `x_d` [m] and `f_d` [N] (each (3,) or (n, 3)), clipped
-    /// into the action bounds.
+    /// into the action bounds; with a stiffness range, their seventh component sets
+    /// `stiffness_n_per_m` [N/m] (None: the nominal stiffness).
+    #[pyo3(signature = (x_d, f_d, stiffness_n_per_m=None))]
     fn action_of<'py>(
         &self,
         py: Python<'py>,
         x_d: &Bound<'py, PyAny>,
         f_d: &Bound<'py, PyAny>,
+        stiffness_n_per_m: Option<f64>,
     ) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             let (sx, x) = real_array(x_d, "x_d")?;
@@ -168,16 +200,36 @@ impl PyPinchSpec {
             check_rank("f_d", &sf, &sx)?;
             tendon_core::error::check_finite("x_d", &x).py()?;
             tendon_core::error::check_finite("f_d", &f).py()?;
-            let mut out = Vec::with_capacity(x.len() / 3 * ACTION_LEN);
+            if let Some(k) = stiffness_n_per_m {
+                if !(k.is_finite() && k > 0.0) {
+                    return Err(PyValueError::new_err(format!("stiffness_n_per_m must be finite and > 0, got {k}")));
+                }
+            }
+            let len = self.spec.action_len();
+            let mut out: Vec<f64> = Vec::with_capacity(x.len() / 3 * len);
             for (x, f) in x.chunks(3).zip(f.chunks(3)) {
-                out.extend(self.spec.action_of([x[0], x[1], x[2]], [f[0], f[1], f[2]]));
+                let a = self.spec.action_of([x[0], x[1], x[2]], [f[0], f[1], f[2]], stiffness_n_per_m);
+                out.extend(&a[..len]);
             }
             let arr = PyArray1::from_vec(py, out);
             Ok(match n {
-                Some(n) => arr.reshape([n, ACTION_LEN])?.into_any(),
+                Some(n) => arr.reshape([n, len])?.into_any(),
                 None => arr.into_any(),
             })
         })
+    }
+}
+
+impl PyPinchSpec {
+    /// Actions of `action_len` components, (len,) or (n, len), each checked finite, as rows
+    /// padded to the longest action; and n (None for a single action).
+    fn actions(&self, actions: &Bound<'_, PyAny>) -> PyResult<(Option<usize>, Vec<[f64; MAX_ACTION_LEN]>)> {
+        let len = self.spec.action_len();
+        let (shape, v) = real_array(actions, "actions")?;
+        let n = rows(&shape, len, "actions")?;
+        tendon_core::error::check_finite("actions", &v).py()?;
+        let padded = v.chunks(len).map(|a| std::array::from_fn(|k| a.get(k).copied().unwrap_or(0.0))).collect();
+        Ok((n, padded))
     }
 }
 

@@ -359,6 +359,15 @@ impl Sim {
         self.rapier_mut()?.set_object_force(force_n)
     }
 
+    /// Sets the controller's Cartesian stiffness kcp of eq. (27) [N/m] until changed or reset
+    /// (a reset rebuilds the controller from the parameters); kept by snapshots.
+    ///
+    /// # Errors
+    /// [`CoreError::InvalidParameter`] (field `cartesian.kcp_n_per_m`) unless finite and ≥ 0.
+    pub fn set_cartesian_stiffness(&mut self, kcp_n_per_m: f64) -> Result<(), CoreError> {
+        self.controller.set_cartesian_stiffness(kcp_n_per_m)
+    }
+
     fn rapier_mut(&mut self) -> Result<&mut RapierPlant, CoreError> {
         match &mut self.plant {
             AnyPlant::Rapier(p) => Ok(p),

@@ -84,7 +84,12 @@ fn obs(h: &mut Fnv, task: &Pinch) {
 }
 
 /// The scripted grasp's action from the readouts (phase 0 approach, 1 hold).
-fn scripted(task: &Pinch, r: &Readouts, phase: &mut u8, x_d: &mut Option<[f64; 3]>) -> [f64; 6] {
+fn scripted(
+    task: &Pinch,
+    r: &Readouts,
+    phase: &mut u8,
+    x_d: &mut Option<[f64; 3]>,
+) -> [f64; tendon_task::MAX_ACTION_LEN] {
     let step_m = 0.015 * task.dt_s();
     let tip = r.tip_position;
     if *phase == 0 && r.tip_force[2] < -0.3 {
@@ -99,7 +104,7 @@ fn scripted(task: &Pinch, r: &Readouts, phase: &mut u8, x_d: &mut Option<[f64; 3
     } else {
         f_d[2] = -task.episode().target_force_n;
     }
-    task.spec().action_of(x_d.unwrap(), f_d)
+    task.spec().action_of(x_d.unwrap(), f_d, None)
 }
 
 fn main() {
@@ -119,7 +124,8 @@ fn main() {
             let (mut phase, mut x_d) = (0u8, None);
             for _ in 0..steps {
                 let a: Vec<f64> = if script {
-                    scripted(&env.task, env.task.readouts(), &mut phase, &mut x_d).to_vec()
+                    scripted(&env.task, env.task.readouts(), &mut phase, &mut x_d)[..tendon_task::TARGET_ACTION_LEN]
+                        .to_vec()
                 } else {
                     (0..6).map(|_| rng.random_range(-1.0..1.0)).collect()
                 };

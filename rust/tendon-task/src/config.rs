@@ -57,6 +57,8 @@ pub mod limits {
     pub const EPISODE_STEPS: u64 = 1_000_000;
     /// Scale of a plant parameter against the controller's nominal model [1].
     pub const PLANT_SCALE: Range = [0.5, 1.5];
+    /// The Cartesian stiffness kcp of eq. (27) an action may set [N/m] (the paper's: 1333).
+    pub const CARTESIAN_STIFFNESS_N_PER_M: Range = [10.0, 20_000.0];
 }
 
 /// The object shapes a task can draw.
@@ -110,6 +112,10 @@ pub struct PinchConfig {
     pub force_low_n: [f64; 3],
     /// High corner of the f_d box [N].
     pub force_high_n: [f64; 3],
+    /// Range of the Cartesian stiffness kcp of eq. (27) that a seventh action component sets
+    /// each policy step, log-uniformly over it (a variable-impedance action); None: six
+    /// components, and kcp is the sim parameters' `core.cartesian.kcp_n_per_m` [N/m].
+    pub stiffness_range_n_per_m: Option<Range>,
     /// Weight of the approach term [1/step].
     pub w_approach: f64,
     /// Weight of the force-tracking term.
@@ -207,6 +213,7 @@ impl Default for PinchConfig {
             workspace_half_m: [0.015, 0.015, 0.015],
             force_low_n: [-2.0, -2.0, -8.0],
             force_high_n: [2.0, 2.0, 2.0],
+            stiffness_range_n_per_m: None,
             w_approach: 0.5,
             w_force: 1.0,
             w_hold: 1.0,
@@ -328,6 +335,9 @@ impl PinchConfig {
                     format!("must be finite and below force_high_n[{k}] = {hi}"),
                 ));
             }
+        }
+        if let Some(r) = self.stiffness_range_n_per_m {
+            check_range("stiffness_range_n_per_m", r, limits::CARTESIAN_STIFFNESS_N_PER_M)?;
         }
         for (term, w) in REWARD_TERMS.iter().zip(self.weights()) {
             check_non_negative(term.weight, w)?;

@@ -39,6 +39,6 @@ pub use layout::{Field, FieldSpec, InfoRecord, InfoValue, InfoVisitor, Layout, O
 pub use pinch::Pinch;
 pub use research::{ActionScale, ResearchKind, ResearchSpec, ResearchStep};
 pub use rules::PinchInfo;
-pub use spec::{PinchSpec, ACTION_LEN, REWARD_TERMS};
+pub use spec::{PinchSpec, MAX_ACTION_LEN, REWARD_TERMS, TARGET_ACTION_LEN};
 pub use task::{Episodic, SaveTask, Task, Transition};
 pub use vector::{AutoresetMode, StepBuffers, VecEnv};

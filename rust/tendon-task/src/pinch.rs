@@ -1,7 +1,8 @@
 //! The pinch task: close the fingertip on an object resting on the thumb pad, press it with a
 //! target grip force and keep holding it after its support withdraws. The agent sets Cartesian
-//! targets x_d, f_d (a normalised action) once per policy step; the Cartesian law (31) with
-//! tension management (9) runs at 1 kHz below it in [`Sim`].
+//! targets x_d, f_d (a normalised action) once per policy step, and the Cartesian stiffness kcp
+//! of eq. (27) too if the config gives a stiffness range; the Cartesian law (31) with tension
+//! management (9) runs at 1 kHz below it in [`Sim`].
 //!
 //! The task is its spec ([`PinchSpec`]), one world, the current [`PinchEpisode`] and the rules'
 //! state: `reset` draws the episode ([`crate::draw`]), `step` applies the conditions and the
@@ -18,7 +19,7 @@ use crate::episode::{EpisodeConditions, PinchEpisode};
 use crate::layout::{Layout, ObsSink};
 use crate::rules::{rules, PinchInfo, State};
 use crate::sensors::{ActionLine, Sensors};
-use crate::spec::{Obs, PinchSpec, ACTION_LEN, OBSERVATION};
+use crate::spec::{Obs, PinchSpec, MAX_ACTION_LEN, OBSERVATION};
 use crate::task::{Task, Transition};
 
 /// What a snapshot of a pinch env holds (the spec is rebuilt from the config).
@@ -206,7 +207,7 @@ impl Pinch {
                 Obs::ObjectOrientation => s.field(field, &r.object_orientation),
                 Obs::TargetForce => s.field(field, &[self.target_force_n()]),
                 Obs::Support => s.field(field, &[if r.support_enabled { 1.0 } else { 0.0 }]),
-                Obs::PreviousAction => s.field(field, &self.state.prev_action),
+                Obs::PreviousAction => s.field(field, &self.state.prev_action[..self.spec.action_len()]),
             }
         }
     }
@@ -241,7 +242,7 @@ impl Task for Pinch {
     type Info = PinchInfo;
 
     fn action_len(&self) -> usize {
-        ACTION_LEN
+        self.spec.action_len()
     }
 
     fn layout(&self) -> &Layout {
@@ -262,8 +263,8 @@ impl Task for Pinch {
     }
 
     fn step(&mut self, action: &[f64]) -> Transition<PinchInfo> {
-        let mut a = [0.0; ACTION_LEN];
-        for (slot, v) in a.iter_mut().zip(action) {
+        let mut a = [0.0; MAX_ACTION_LEN];
+        for (slot, v) in a[..self.spec.action_len()].iter_mut().zip(action) {
             *slot = v.clamp(-1.0, 1.0);
         }
         if self.state.steps == self.spec.withdraw_step() {
@@ -271,8 +272,12 @@ impl Task for Pinch {
         }
         let (impulse, pull, disturbed) = self.disturb();
         let acting = self.state.actions.send(a);
-        let targets = Targets::Cartesian(self.spec.targets_of(&acting));
-        let (out, error) = match disturbed.and_then(|_| self.sim.step(&targets)) {
+        let targets = Targets::Cartesian(self.spec.targets_of(&std::array::from_fn(|k| acting[k])));
+        let stiffness = self.spec.stiffness_of(&acting);
+        let stepped = disturbed
+            .and_then(|_| stiffness.map_or(Ok(()), |kcp| self.sim.set_cartesian_stiffness(kcp)))
+            .and_then(|_| self.sim.step(&targets));
+        let (out, error) = match stepped {
             Ok(out) => (out, None),
             // The readouts show the last valid state; no tick of the step counts.
             Err(e) => (StepOutput::NO_TICKS, Some(e)),
@@ -303,22 +308,43 @@ mod tests {
     use nalgebra::Vector3;
 
     use super::*;
+    use crate::spec::TARGET_ACTION_LEN;
 
     #[test]
     fn the_action_map_and_its_inverse_agree() {
         let task = Pinch::new(PinchConfig::default(), SimParams::default()).unwrap();
         let a = [0.3, -0.7, 1.0, -1.0, 0.25, 0.9];
         let t = task.spec().targets_of(&a);
-        let back = task.spec().action_of([t.x_d.x, t.x_d.y, t.x_d.z], [t.f_d.x, t.f_d.y, t.f_d.z]);
+        let back = task.spec().action_of([t.x_d.x, t.x_d.y, t.x_d.z], [t.f_d.x, t.f_d.y, t.f_d.z], None);
         for (x, y) in a.iter().zip(back) {
             assert!((x - y).abs() < 1e-12);
         }
         assert_eq!(
-            task.spec().targets_of(&[-5.0; ACTION_LEN]).f_d,
+            task.spec().targets_of(&[-5.0; TARGET_ACTION_LEN]).f_d,
             Vector3::new(-2.0, -2.0, -8.0),
             "actions are clipped into [-1, 1]"
         );
         assert_eq!(task.layout().len(), 35 + 8);
+        assert_eq!((task.action_len(), back[TARGET_ACTION_LEN]), (6, 0.0), "no stiffness component by default");
+    }
+
+    #[test]
+    fn a_stiffness_range_adds_a_seventh_component_mapped_log_uniformly() {
+        let config = PinchConfig { stiffness_range_n_per_m: Some([150.0, 3000.0]), ..PinchConfig::default() };
+        let task = Pinch::new(config, SimParams::default()).unwrap();
+        let spec = task.spec();
+        assert_eq!((task.action_len(), task.layout().len()), (7, 35 + 8 + 1));
+        let with = |a7: f64| std::array::from_fn(|k| if k == TARGET_ACTION_LEN { a7 } else { 0.0 });
+        let kcp = |a7: f64| spec.stiffness_of(&with(a7)).unwrap();
+        assert!((kcp(-1.0) - 150.0).abs() < 1e-9 && (kcp(1.0) - 3000.0).abs() < 1e-9);
+        assert!((kcp(0.0) - (150.0_f64 * 3000.0).sqrt()).abs() < 1e-9, "a = 0 is the geometric mean");
+        assert_eq!(kcp(7.0), kcp(1.0), "clipped into [-1, 1]");
+        for k in [150.0, 600.0, 1333.0, 3000.0] {
+            let a = spec.action_of([0.047, 0.0, -0.08], [0.0, 0.0, -3.0], Some(k));
+            assert!((spec.stiffness_of(&a).unwrap() - k).abs() < 1e-9 * k, "{k} N/m round trip");
+        }
+        let nominal = spec.action_of([0.047, 0.0, -0.08], [0.0, 0.0, -3.0], None);
+        assert!((spec.stiffness_of(&nominal).unwrap() - 1333.0).abs() < 1e-9, "None: the sim's kcp");
     }
 
     #[test]

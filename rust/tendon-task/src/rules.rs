@@ -10,7 +10,7 @@ use crate::config::PinchConfig;
 use crate::episode::PinchEpisode;
 use crate::layout::{InfoRecord, InfoValue, InfoVisitor};
 use crate::sensors::{ActionLine, Sensors};
-use crate::spec::{PinchSpec, ACTION_LEN, REWARD_TERMS};
+use crate::spec::{PinchSpec, MAX_ACTION_LEN, REWARD_TERMS};
 
 /// The per-step info of the pinch task.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -80,8 +80,9 @@ impl InfoRecord for PinchInfo {
 pub struct State {
     /// Policy steps since reset.
     pub steps: u64,
-    /// The last action the agent sent (it may act later: action latency).
-    pub prev_action: [f64; ACTION_LEN],
+    /// The last action the agent sent (it may act later: action latency), zero beyond the
+    /// task's action length.
+    pub prev_action: [f64; MAX_ACTION_LEN],
     /// The actions in flight.
     pub actions: ActionLine,
     /// Noisy, delayed sensors (None: ideal ones, the observation shows the readouts).

@@ -11,13 +11,13 @@ use tendon_sim::Readouts;
 
 use crate::config::PinchConfig;
 use crate::episode::EpisodeConditions;
-use crate::spec::ACTION_LEN;
+use crate::spec::MAX_ACTION_LEN;
 
 /// The sensors between the simulation and the observation: noise on each reading, then a
 /// delay line of `obs_latency_steps` readings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Sensors {
-    stds: [f64; ACTION_LEN],
+    stds: [f64; 6],
     rng: ChaCha8Rng,
     /// The last `latency + 1` sensed readouts, oldest first.
     line: VecDeque<Readouts>,
@@ -87,17 +87,17 @@ impl Sensors {
 /// steps of an episode apply the zero action).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct ActionLine {
-    line: VecDeque<[f64; ACTION_LEN]>,
+    line: VecDeque<[f64; MAX_ACTION_LEN]>,
 }
 
 impl ActionLine {
     /// A line of `latency` zero actions.
     pub fn new(latency: u32) -> Self {
-        Self { line: std::iter::repeat_n([0.0; ACTION_LEN], latency as usize).collect() }
+        Self { line: std::iter::repeat_n([0.0; MAX_ACTION_LEN], latency as usize).collect() }
     }
 
     /// Sends `action`; returns the one that acts now.
-    pub fn send(&mut self, action: [f64; ACTION_LEN]) -> [f64; ACTION_LEN] {
+    pub fn send(&mut self, action: [f64; MAX_ACTION_LEN]) -> [f64; MAX_ACTION_LEN] {
         if self.line.is_empty() {
             return action;
         }
@@ -113,7 +113,7 @@ mod tests {
     #[test]
     fn an_action_line_delays_by_its_latency() {
         let mut line = ActionLine::new(2);
-        let a = |v: f64| [v; 6];
+        let a = |v: f64| [v; MAX_ACTION_LEN];
         assert_eq!(line.send(a(1.0)), a(0.0));
         assert_eq!(line.send(a(2.0)), a(0.0));
         assert_eq!(line.send(a(3.0)), a(1.0));

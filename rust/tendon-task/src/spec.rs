@@ -11,8 +11,12 @@ use tendon_sim::{EpisodeScene, SimParams};
 use crate::config::PinchConfig;
 use crate::layout::{Field, Layout};
 
-/// Length of an action: x_d (3) then f_d (3), each normalised to [−1, 1].
-pub const ACTION_LEN: usize = 6;
+/// Length of an action's Cartesian part: x_d (3) then f_d (3), each normalised to [−1, 1].
+pub const TARGET_ACTION_LEN: usize = 6;
+
+/// Length of the longest action: the Cartesian part, then the stiffness component that a config
+/// with a stiffness range adds ([`PinchConfig::stiffness_range_n_per_m`]).
+pub const MAX_ACTION_LEN: usize = TARGET_ACTION_LEN + 1;
 
 /// One field of the observation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -44,15 +48,15 @@ pub enum Obs {
 }
 
 impl Obs {
-    /// Number of entries with `tendons` tendons.
-    pub fn len(self, tendons: usize) -> usize {
+    /// Number of entries with `tendons` tendons and actions of `action_len` components.
+    pub fn len(self, tendons: usize, action_len: usize) -> usize {
         match self {
             Obs::Q | Obs::Qdot => JOINTS,
             Obs::TendonForces => tendons,
             Obs::TipPosition | Obs::TipVelocity | Obs::TipForce | Obs::ObjectRelPad | Obs::ObjectVelocity => 3,
             Obs::ObjectOrientation => 4,
             Obs::TargetForce | Obs::Support => 1,
-            Obs::PreviousAction => ACTION_LEN,
+            Obs::PreviousAction => action_len,
         }
     }
 }
@@ -127,6 +131,11 @@ pub struct PinchSpec {
     nominal: EpisodeScene,
     pad_top_m: [f64; 3],
     tip_radius_m: f64,
+    nominal_stiffness_n_per_m: f64,
+}
+
+fn action_len(c: &PinchConfig) -> usize {
+    TARGET_ACTION_LEN + usize::from(c.stiffness_range_n_per_m.is_some())
 }
 
 impl PinchSpec {
@@ -137,7 +146,7 @@ impl PinchSpec {
         let tendons = params.core.routing()?.tendons();
         let mut layout = Layout::default();
         for (obs, field) in &OBSERVATION {
-            layout.push(*field, obs.len(tendons));
+            layout.push(*field, obs.len(tendons, action_len(&config)));
         }
         let t = &params.timing;
         // The privileged block starts with the true observation, in the observation's layout.
@@ -161,6 +170,7 @@ impl PinchSpec {
             nominal: EpisodeScene::nominal(params),
             pad_top_m: params.scene.thumb_pad_top_m,
             tip_radius_m: params.scene.tip_pad_radius_m,
+            nominal_stiffness_n_per_m: params.core.cartesian.kcp_n_per_m,
         })
     }
 
@@ -230,14 +240,26 @@ impl PinchSpec {
         self.tip_radius_m
     }
 
-    /// Bounds of every action component.
-    pub fn action_bounds(&self) -> ([f64; ACTION_LEN], [f64; ACTION_LEN]) {
-        ([-1.0; ACTION_LEN], [1.0; ACTION_LEN])
+    /// Number of action components: 6 (x_d, f_d), or 7 with a stiffness range (then kcp).
+    pub fn action_len(&self) -> usize {
+        action_len(&self.config)
     }
 
-    /// The Cartesian targets of an action (clipped into [−1, 1]): x_d = c + a·h in the workspace
-    /// box, f_d affine from [−1, 1] onto [f_low, f_high], ẋ_d = 0 [m], [N].
-    pub fn targets_of(&self, action: &[f64; ACTION_LEN]) -> CartesianTargets {
+    /// Bounds of every action component: [−1, 1].
+    pub fn action_bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        (vec![-1.0; self.action_len()], vec![1.0; self.action_len()])
+    }
+
+    /// The Cartesian stiffness kcp of eq. (27) without a stiffness action: the sim parameters'
+    /// `core.cartesian.kcp_n_per_m` [N/m].
+    pub fn nominal_stiffness_n_per_m(&self) -> f64 {
+        self.nominal_stiffness_n_per_m
+    }
+
+    /// The Cartesian targets of an action's first six components (clipped into [−1, 1]):
+    /// x_d = c + a·h in the workspace box, f_d affine from [−1, 1] onto [f_low, f_high], ẋ_d = 0
+    /// [m], [N].
+    pub fn targets_of(&self, action: &[f64; TARGET_ACTION_LEN]) -> CartesianTargets {
         let c = &self.config;
         let a = action.map(|v| v.clamp(-1.0, 1.0));
         let x = |k: usize| c.workspace_center_m[k] + a[k] * c.workspace_half_m[k];
@@ -249,15 +271,38 @@ impl PinchSpec {
         }
     }
 
+    /// The stiffness kcp of eq. (27) that an action's seventh component a sets: log-uniform over
+    /// the stiffness range [lo, hi], kcp = lo·(hi/lo)^((a + 1)/2) (a clipped into [−1, 1], so
+    /// a = 0 is the geometric mean); None without a stiffness range [N/m].
+    pub fn stiffness_of(&self, action: &[f64; MAX_ACTION_LEN]) -> Option<f64> {
+        let [lo, hi] = self.config.stiffness_range_n_per_m?;
+        let a = action[TARGET_ACTION_LEN].clamp(-1.0, 1.0);
+        Some(lo * (hi / lo).powf(0.5 * (a + 1.0)))
+    }
+
+    /// The action component that sets the stiffness `kcp_n_per_m` (the inverse of
+    /// [`Self::stiffness_of`], clipped into [−1, 1]; 0 for a range of one value); None without a
+    /// stiffness range.
+    pub fn stiffness_action_of(&self, kcp_n_per_m: f64) -> Option<f64> {
+        let [lo, hi] = self.config.stiffness_range_n_per_m?;
+        if hi <= lo {
+            return Some(0.0);
+        }
+        Some((2.0 * (kcp_n_per_m / lo).ln() / (hi / lo).ln() - 1.0).clamp(-1.0, 1.0))
+    }
+
     /// The action whose targets are `x_d` [m], `f_d` [N] (the inverse of [`Self::targets_of`],
-    /// clipped into [−1, 1]).
-    pub fn action_of(&self, x_d: [f64; 3], f_d: [f64; 3]) -> [f64; ACTION_LEN] {
+    /// clipped into [−1, 1]) and, with a stiffness range, whose stiffness is `kcp_n_per_m`
+    /// (None: the nominal one) [N/m]; its first [`Self::action_len`] components are the action.
+    pub fn action_of(&self, x_d: [f64; 3], f_d: [f64; 3], kcp_n_per_m: Option<f64>) -> [f64; MAX_ACTION_LEN] {
         let c = &self.config;
-        let mut a = [0.0; ACTION_LEN];
+        let mut a = [0.0; MAX_ACTION_LEN];
         for k in 0..3 {
             a[k] = (x_d[k] - c.workspace_center_m[k]) / c.workspace_half_m[k];
             a[3 + k] = 2.0 * (f_d[k] - c.force_low_n[k]) / (c.force_high_n[k] - c.force_low_n[k]) - 1.0;
         }
+        let kcp = kcp_n_per_m.unwrap_or(self.nominal_stiffness_n_per_m);
+        a[TARGET_ACTION_LEN] = self.stiffness_action_of(kcp).unwrap_or(0.0);
         a.map(|v| v.clamp(-1.0, 1.0))
     }
 }
