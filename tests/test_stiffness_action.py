@@ -5,9 +5,14 @@ checker, bad values are refused naming them, and without a range nothing changes
 
 from __future__ import annotations
 
+import subprocess
+import sys
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
+import yaml
 from gymnasium.utils.env_checker import check_env
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -106,3 +111,31 @@ def test_a_training_configs_env_kwargs_give_the_action_map_a_residual_is_checked
     assert Residual(spec_of_env_kwargs(kwargs), scale=scale).scale[6] == 2.0
     with pytest.raises(ValueError, match="scale must be a number or 6 numbers"):
         Residual(spec_of_env_kwargs({"tier": "hard"}), scale=scale)
+
+
+def test_a_residual_on_the_stiffness_action_trains_and_runs_in_the_benchmarks_runner(tmp_path) -> None:
+    root = Path(__file__).resolve().parents[1]
+    cfg = yaml.safe_load((root / "training" / "configs" / "tiny_residual.yaml").read_text())
+    cfg["env_kwargs"]["stiffness_range_n_per_m"] = RANGE
+    cfg["residual"].update(scale=[0.2] * 6 + [1.0], stiffness_n_per_m=600.0)
+    (tmp_path / "cfg.yaml").write_text(yaml.safe_dump(cfg))
+    cmd = [
+        sys.executable,
+        str(root / "training" / "train.py"),
+        str(tmp_path / "cfg.yaml"),
+        "--out",
+        str(tmp_path / "run"),
+    ]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-3000:]
+    sys.path.insert(0, str(root / "training"))
+    try:
+        from pinch_benchmark.policies import Policy
+        from pinch_benchmark.runner import NoProgress, run_policy
+
+        policy = Policy(str(tmp_path / "run" / "best"))
+        assert policy._residual.action_len == 7 and policy._residual.base.stiffness_n_per_m == 600.0
+        episodes = run_policy(policy, [500000, 500001], 2, NoProgress(), "hard", 1, {"stiffness_range_n_per_m": RANGE})
+        assert sorted(e.seed for e in episodes) == [500000, 500001]
+    finally:
+        sys.path.remove(str(root / "training"))
