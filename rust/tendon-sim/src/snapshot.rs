@@ -12,8 +12,9 @@ pub const FORMAT: &str = "tendon_env.snapshot";
 /// Version of the format; bump it whenever a saved type changes shape.
 /// 2: object yaw, thumb pad tilt, episode pad pose and plant model error. 4: a pinch task's
 /// privileged observation mode. 5: the rapier plant's physics-rate state (ticks per physics step,
-/// implicit tendon springs) and rapier patch 0003's multibody stiffness.
-pub const VERSION: u32 = 5;
+/// implicit tendon springs) and rapier patch 0003's multibody stiffness. 6: a pinch task's
+/// stiffness action (its config's range; the previous action and the actions in flight hold 7).
+pub const VERSION: u32 = 6;
 
 #[derive(Serialize, Deserialize)]
 struct Header {
