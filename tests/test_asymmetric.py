@@ -93,3 +93,20 @@ def test_a_privileged_run_reads_the_block_and_the_benchmark_keeps_it_out_of_the_
         assert not np.array_equal(policy._predict(aug), policy._predict(shifted)), "its actor reads the block"
     finally:
         sys.path.remove(str(training))
+
+
+def test_log_std_init_may_give_each_action_component_its_own_exploration(tmp_path) -> None:
+    venv = TendonVecEnv(2, observation_mode="dict", max_episode_steps=20)
+    init = [-2.0, -2.0, -2.0, -2.0, -2.0, -2.0]
+    init[4] = -0.5
+    kwargs = {"log_std_init": init}
+    model = PPO(AsymmetricActorCriticPolicy, venv, n_steps=16, batch_size=16, n_epochs=1, policy_kwargs=kwargs)
+    np.testing.assert_allclose(model.policy.log_std.detach().numpy(), init)
+    model.learn(16)
+    assert any(p is model.policy.log_std for g in model.policy.optimizer.param_groups for p in g["params"])
+    assert not np.allclose(model.policy.log_std.detach().numpy(), init), "the optimizer trains the per-component σ"
+    model.save(tmp_path / "m.zip")
+    back = PPO.load(tmp_path / "m.zip", device="cpu")
+    np.testing.assert_array_equal(back.policy.log_std.detach().numpy(), model.policy.log_std.detach().numpy())
+    with pytest.raises(ValueError, match="log_std_init must be a number or 6"):
+        PPO(AsymmetricActorCriticPolicy, venv, policy_kwargs={"log_std_init": [-2.0, -1.0]}, device="cpu")

@@ -12,9 +12,11 @@ network is small and the simulation's rayon pool wants the cores) and ``residual
 policy learns a correction of at most ``s`` per action component on top of the scripted grasp,
 in every phase or only while it holds, low-passed with β (β' when evaluated and deployed, if
 given), from observations low-passed with α, seeing its last k observations with
-``history: k``, ``tendon_env.residual``) and ``policy`` (``mlp``, SB3's ``MlpPolicy``, the
+``history: k``, on a base holding ``stiffness_n_per_m`` on an env with a stiffness action,
+``tendon_env.residual``) and ``policy`` (``mlp``, SB3's ``MlpPolicy``, the
 default; ``asymmetric``: :class:`tendon_env.asymmetric.AsymmetricActorCriticPolicy`, the critic
-also reading the privileged block, PPO only; or ``privileged``: SB3's ``MultiInputPolicy``, actor
+also reading the privileged block, PPO only, whose ``policy_kwargs.log_std_init`` may be one
+value per action component; or ``privileged``: SB3's ``MultiInputPolicy``, actor
 and critic reading it — a teacher or a ceiling, not deployable; both with the env in
 ``observation_mode="dict"``), and ``ensemble_seeds`` (a list of seeds instead of ``seed``: one
 member trained per seed, deployed as the mean of their actions; ``training/ensemble.py``).

@@ -48,12 +48,23 @@ class ActorView(_View):
 
 class AsymmetricActorCriticPolicy(MultiInputActorCriticPolicy):
     """SB3's actor–critic with the actor on the observation and the critic on both (module docs);
-    every other argument as ``MultiInputActorCriticPolicy`` (``net_arch``, ``activation_fn``, …)."""
+    every other argument as ``MultiInputActorCriticPolicy`` (``net_arch``, ``activation_fn``, …),
+    except that ``log_std_init`` may also be one value per action component (the exploration of
+    each: a stiffness component wants more than small x_d corrections do)."""
 
     def __init__(self, observation_space: spaces.Dict, action_space: spaces.Space, lr_schedule: Any, **kwargs: Any):
         kwargs["share_features_extractor"] = False
         kwargs["features_extractor_class"] = CriticView
+        per_component = kwargs.get("log_std_init")
+        if isinstance(per_component, (list, tuple)):
+            n = int(np.prod(action_space.shape))
+            if len(per_component) != n or not all(np.isfinite(v) for v in per_component):
+                raise ValueError(f"log_std_init must be a number or {n} finite numbers, got {per_component!r}")
+            kwargs["log_std_init"] = 0.0
         super().__init__(observation_space, action_space, lr_schedule, **kwargs)
+        if isinstance(per_component, (list, tuple)):
+            with th.no_grad():  # the same Parameter, which the optimizer already holds
+                self.log_std.copy_(th.as_tensor(per_component, dtype=self.log_std.dtype))
         # Parameterless views: swapping the actor's after the optimizer was built loses nothing.
         self.pi_features_extractor = self.features_extractor = ActorView(observation_space)
 

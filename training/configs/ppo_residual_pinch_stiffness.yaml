@@ -1,9 +1,10 @@
 # The shipped residual config (ppo_residual_pinch.yaml) on the variable-impedance action: the env's
 # seventh action component sets the Cartesian stiffness kcp of eq. (27), log-uniformly over
 # 150–3000 N/m; the scripted base holds 600 N/m (its best fixed stiffness on validation seeds), the
-# residual corrects kcp as it corrects x_d and f_d (0.5 of the normalised component: a factor of
-# 20^0.25 = 2.1 either way). Members chosen on validation seeds 300000… (not the shipped policy's
-# 100000…). Measured against the scripted grasp at fixed stiffnesses in
+# residual corrects x_d and f_d by at most 0.5 of each normalised component and kcp by up to 2
+# (the whole range), with an exploration of its own on kcp (log_std −1 against −2: with the x_d
+# and f_d σ it kept kcp within ±3 % of its base). Members chosen on validation seeds 300000… (not
+# the shipped policy's 100000…). Measured against the scripted grasp at fixed stiffnesses in
 # training/policies/ppo_residual_pinch/README.md ("A variable-impedance action").
 algo: ppo
 ensemble_seeds: [0, 1, 2]
@@ -12,7 +13,7 @@ num_threads: 1
 torch_threads: 1
 total_timesteps: 1000000
 env_kwargs: {tier: hard, w_force: 3.0, w_saturation: 1.0, stiffness_range_n_per_m: [150.0, 3000.0]}
-residual: {scale: 0.5, during: hold, smoothing: 0.8, deploy_smoothing: 0.97, stiffness_n_per_m: 600.0}
+residual: {scale: [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 2.0], during: hold, smoothing: 0.8, deploy_smoothing: 0.97, stiffness_n_per_m: 600.0}
 policy: asymmetric
 normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0, gamma: 0.99}
 hyperparams:
@@ -24,6 +25,6 @@ hyperparams:
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
-  policy_kwargs: {net_arch: [256, 256], log_std_init: -2.0}
+  policy_kwargs: {net_arch: [256, 256], log_std_init: [-2.0, -2.0, -2.0, -2.0, -2.0, -2.0, -1.0]}
 eval: {every_steps: 100000, episodes: 160, seed: 300000}
 checkpoint_every_steps: 200000
