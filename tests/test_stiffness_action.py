@@ -135,7 +135,48 @@ def test_a_residual_on_the_stiffness_action_trains_and_runs_in_the_benchmarks_ru
 
         policy = Policy(str(tmp_path / "run" / "best"))
         assert policy._residual.action_len == 7 and policy._residual.base.stiffness_n_per_m == 600.0
-        episodes = run_policy(policy, [500000, 500001], 2, NoProgress(), "hard", 1, {"stiffness_range_n_per_m": RANGE})
+        # It carries its action options: the runner makes its env with them, unasked.
+        assert policy.env_kwargs == {"stiffness_range_n_per_m": RANGE}
+        episodes = run_policy(policy, [500000, 500001], 2, NoProgress(), "hard", 1)
         assert sorted(e.seed for e in episodes) == [500000, 500001]
+        # A benchmark on another action refuses it, naming the flag.
+        for other in ({}, {"stiffness_range_n_per_m": [150.0, 2000.0]}):
+            with pytest.raises(SystemExit, match="--stiffness-range"):
+                Policy(str(tmp_path / "run" / "best"), env_kwargs=other)
+    finally:
+        sys.path.remove(str(root / "training"))
+
+
+def test_the_benchmarks_hand_written_grasps_hold_a_fixed_stiffness_and_random_draws_seven() -> None:
+    root = Path(__file__).resolve().parents[1]
+    sys.path.insert(0, str(root / "training"))
+    try:
+        from pinch_benchmark.cli import parse_args
+        from pinch_benchmark.policies import Policy
+        from pinch_benchmark.runner import NoProgress, run_policy
+
+        env = {"stiffness_range_n_per_m": RANGE}
+        spec = tendon_env.PinchSpec(env)
+        vec = tendon_env.make_vec(num_envs=2, **env)
+        obs, _ = vec.reset(seed=7)
+        for name, kcp in (("scripted", 1333.0), ("scripted@600", 600.0), ("scripted@150", 150.0)):
+            policy = Policy(name, env_kwargs=env)
+            action, _ = policy.act(obs, None, np.ones(2, bool), np.array([7, 8]))
+            assert action.shape == (2, 7)
+            np.testing.assert_allclose(spec.stiffness_of(action), kcp, rtol=1e-5)
+        assert Policy("scripted@600", env_kwargs=env).name == "scripted (600 N/m)"
+        assert Policy("oracle@600", env_kwargs=env).name == "oracle:PrivilegedPinch (600 N/m)"
+        rows = run_policy(Policy("random", env_kwargs=env), [3], 1, NoProgress(), "default", 1)
+        assert len(rows) == 1 and Policy("random", env_kwargs=env)._action_len == 7
+        for bad, match in (
+            ("scripted@600", "needs the env's stiffness action"),
+            ("scripted@soft", "must be a number"),
+            ("oracle@5000", "outside the stiffness range"),
+        ):
+            with pytest.raises(SystemExit, match=match):
+                Policy(bad, env_kwargs={} if bad == "scripted@600" else env)
+        for bad_range in (["0", "100"], ["3000", "150"], ["nan", "100"]):
+            with pytest.raises(SystemExit):
+                parse_args(["--policy", "scripted", "--stiffness-range", *bad_range])
     finally:
         sys.path.remove(str(root / "training"))

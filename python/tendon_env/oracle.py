@@ -54,6 +54,9 @@ class PrivilegedPinch:
         pull_safety: safety factor on the friction a known pull needs [1].
         band_from_s: from this time on the grip stays within [0.8, 1.15] × target [s].
         roll_gain, roll_until_s: sphere re-centring gain [1] and how long it acts [s].
+        stiffness_n_per_m: the Cartesian stiffness kcp of eq. (27) held on an env with a
+            stiffness action (:class:`~tendon_env.scripted.ScriptedPinch`'s argument; None: the
+            nominal one) [N/m].
     """
 
     def __init__(
@@ -74,8 +77,9 @@ class PrivilegedPinch:
         band_from_s: float = 3.9,
         roll_gain: float = 2.0,
         roll_until_s: float = 0.9,
+        stiffness_n_per_m: float | None = None,
     ) -> None:
-        self.base = ScriptedPinch(env)
+        self.base = ScriptedPinch(env, stiffness_n_per_m=stiffness_n_per_m)
         spec = self.base._spec
         self.dt_s = spec.dt_s
         self.max_grip_n = -float(spec.config()["force_low_n"][2]) - 0.1  # inside f_d,z's box

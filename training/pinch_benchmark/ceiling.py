@@ -51,8 +51,11 @@ def ideal_sensing(tier: str, overrides: dict[str, Any] | None = None) -> bool:
 
 
 def candidates(policies: list[Policy]) -> list[Policy]:
-    """The ceiling's candidates: the oracle and each learned policy fed the true observation."""
-    return [Policy("oracle")] + [Policy(PRIVILEGED + p.spec) for p in policies if p.learned]
+    """The ceiling's candidates: the oracle (on the compared policies' action, at the nominal
+    stiffness it was tuned at: at 600 N/m it drops `shapes` from 1.00 to 0.82, validation seeds)
+    and each learned policy fed the true observation."""
+    oracle = Policy("oracle", env_kwargs=policies[0].env_kwargs)
+    return [oracle] + [Policy(PRIVILEGED + p.spec, env_kwargs=p.env_kwargs) for p in policies if p.learned]
 
 
 def teacher_of(cand: Policy, policies: list[Policy]) -> Policy | None:

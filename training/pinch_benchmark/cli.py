@@ -10,6 +10,10 @@ and ``config.yaml`` (training/train.py), or an RLlib policy exported by training
 (its ``best/`` or ``policy/``); ``oracle`` (``tendon_env.oracle.PrivilegedPinch``) and
 ``privileged:SPEC`` (policy SPEC fed the true observation) are privileged, not deployable. The
 random policy always runs (``--no-random`` leaves it out).
+``--stiffness-range LO HI`` runs every policy on the stiffness action (a seventh component: the
+Cartesian stiffness kcp of eq. (27), log-uniform over [LO, HI] N/m); a trained policy must have
+been trained on the same range (a policy trained on it is refused without the flag), and
+``scripted@K`` / ``oracle@K`` hold kcp = K N/m (without ``@K``: the paper's 1333 N/m).
 Every policy runs ``--episodes`` episodes on every tier (``--tier``, repeatable; default all of
 ``tendon_env.envs.pinch.TIERS``), with the same seeds on every tier, starting at ``--seed``
 (default 900000): disjoint from training (``seed`` + env index) and evaluation (100000 + i) seeds.
@@ -43,6 +47,7 @@ import sys
 import time
 from pathlib import Path
 
+import tendon_env
 from tendon_env.envs.pinch import TIERS
 
 from .ceiling import GROUPS, Job, ablation_jobs, ablation_rows, ceiling_jobs, ceiling_rows, without
@@ -73,6 +78,14 @@ def parser() -> argparse.ArgumentParser:
         default=32,
         help="native vector envs per policy (results do not depend on it; slots without an episode left idle, "
         "so more envs mean larger batches, fewer Python calls per episode)",
+    )
+    p.add_argument(
+        "--stiffness-range",
+        type=float,
+        nargs=2,
+        metavar=("LO", "HI"),
+        help="every policy acts on the env's stiffness action (PinchConfig.stiffness_range_n_per_m = [LO, HI] "
+        "N/m; a trained policy must have been trained on it); 'scripted@K' and 'oracle@K' hold K N/m",
     )
     p.add_argument("--out", type=Path, default=Path("results"))
     p.add_argument("--no-random", action="store_true", help="leave out the random policy (the floor)")
@@ -128,6 +141,11 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         p.error("--n-envs must be at least 1")
     if a.shard_size < 1:
         p.error("--shard-size must be at least 1")
+    if a.stiffness_range is not None:
+        try:
+            tendon_env.PinchSpec({"stiffness_range_n_per_m": a.stiffness_range})
+        except ValueError as e:
+            p.error(f"--stiffness-range: {e}")
     for flag in ("ceiling_episodes", "ablation_episodes", "record_failures"):
         if getattr(a, flag) < 0:
             p.error(f"--{flag.replace('_', '-')} must be at least 0")
@@ -181,7 +199,8 @@ def command_line(a: argparse.Namespace, tiers: list[str]) -> str:
     tier_flags = "" if a.tier is None else " " + " ".join(f"--tier {t}" for t in tiers)
     policies = " ".join("--policy " + s for s in a.policy)
     extra = (
-        f" --ceiling-episodes {a.ceiling_episodes}"
+        ("" if a.stiffness_range is None else " --stiffness-range {:g} {:g}".format(*a.stiffness_range))
+        + f" --ceiling-episodes {a.ceiling_episodes}"
         + (f" --ablation-episodes {a.ablation_episodes}" if a.ablation_episodes else "")
         + (f" --record-failures {a.record_failures}" if a.record_failures else "")
     )
@@ -195,7 +214,8 @@ def main(argv: list[str] | None = None) -> None:
     torch.set_num_threads(1)  # one intra-op thread: the same floating-point sums on every machine
     a.out.mkdir(parents=True, exist_ok=True)
     specs = ([] if a.no_random or "random" in a.policy else ["random"]) + a.policy
-    policies = [Policy(s) for s in specs]
+    env = {} if a.stiffness_range is None else {"stiffness_range_n_per_m": a.stiffness_range}
+    policies = [Policy(s, env_kwargs=env) for s in specs]
     tiers = [t for t in TIERS if t in (a.tier or TIERS)]
     seeds = list(range(a.seed, a.seed + a.episodes))
     jobs = [Job(t, t, p, seeds) for t in tiers for p in policies]
@@ -232,6 +252,7 @@ def main(argv: list[str] | None = None) -> None:
         media=not a.no_media,
         ceiling=(ceiling, privileged_rows, len(cseeds)),
         ablation=ablated if labels else None,
+        env_kwargs=env,
     )
     if a.record_failures:
         report += "\n" + "\n".join(recorded_failures(a, results, policies))

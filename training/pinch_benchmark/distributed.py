@@ -14,10 +14,10 @@ from .runner import Episode, NoProgress, Results, run_policy
 
 def pack(spec: str) -> dict[str, bytes] | None:
     """The files a policy loads from (a Ray task on another node cannot read ours), or None."""
-    from .policies import ENSEMBLE_FILE, PRIVILEGED
+    from .policies import ENSEMBLE_FILE, HAND_WRITTEN, PRIVILEGED
 
     spec = spec.removeprefix(PRIVILEGED)  # a privileged policy loads its inner policy's files
-    if spec in ("scripted", "random", "oracle"):
+    if spec == "random" or spec.split("@")[0] in HAND_WRITTEN:
         return None
     from tendon_env import rllib
 
@@ -37,9 +37,11 @@ def run_shard(
     n_envs: int,
     tier: str,
     overrides: dict[str, Any] | None = None,
+    env_kwargs: dict[str, Any] | None = None,
 ) -> list[dict[str, Any]]:
     """One Ray task: ``run_policy`` on a shard of the seeds of one tier, with the policy unpacked
-    from ``files``; returns the episodes as dicts."""
+    from ``files`` (acting on an env with the action options ``env_kwargs``, ``Policy``'s);
+    returns the episodes as dicts."""
     import tempfile
 
     import torch
@@ -52,7 +54,7 @@ def run_shard(
             for rel, data in files.items():
                 (root / rel).parent.mkdir(parents=True, exist_ok=True)
                 (root / rel).write_bytes(data)
-        policy = Policy(spec, root)
+        policy = Policy(spec, root, env_kwargs)
         # One simulation thread: the task has one CPU (episodes do not depend on the thread count).
         eps = run_policy(policy, seeds, n_envs, NoProgress(), tier, num_threads=1, overrides=overrides)
         return [asdict(e) for e in eps]
@@ -76,7 +78,9 @@ def run_on_ray(address: str | None, jobs: list[Job], n_envs: int, shard_size: in
             files[j.policy.spec] = ray.put(pack(j.policy.spec))
         for k in range(0, len(j.seeds), shard_size):
             shard = j.seeds[k : k + shard_size]
-            ref = task.remote(j.policy.spec, files[j.policy.spec], shard, n_envs, j.tier, j.overrides)
+            ref = task.remote(
+                j.policy.spec, files[j.policy.spec], shard, n_envs, j.tier, j.overrides, j.policy.env_kwargs
+            )
             pending[ref] = (j.label, j.policy.name)
     collected: dict[tuple[str, str], list[Episode]] = {(j.label, j.policy.name): [] for j in jobs}
     while pending:

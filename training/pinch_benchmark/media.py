@@ -100,7 +100,9 @@ def animation(policies: list[Policy], tier: str, seed: int, out: Path, size: int
 
     frames: list[list[np.ndarray]] = []
     for pol in policies:
-        env = tendon_env.make_vec(num_envs=1, render_mode="rgb_array", render_width=size, render_height=size, tier=tier)
+        env = tendon_env.make_vec(
+            num_envs=1, render_mode="rgb_array", render_width=size, render_height=size, tier=tier, **pol.env_kwargs
+        )
         obs, _ = env.reset(seed=seed)
         state, starts, seq, dt_s = None, np.ones(1, bool), [], env.task_spec.dt_s
         for t in itertools.count():  # until the task ends the episode or its time limit does

@@ -7,7 +7,6 @@ from typing import Any
 
 import numpy as np
 
-import tendon_env
 from tendon_env.observation import true_observation
 from tendon_env.scripted import ScriptedPinch, spec_of_env_kwargs
 
@@ -15,6 +14,36 @@ from tendon_env.scripted import ScriptedPinch, spec_of_env_kwargs
 PRIVILEGED = "privileged:"
 #: What makes a directory an ensemble: its members' directories, relative to it (``members:``).
 ENSEMBLE_FILE = "ensemble.yaml"
+#: The env options that change what a policy emits (its action map): a policy carries them, and
+#: every env it runs on is made with them.
+ACTION_OPTIONS = ("stiffness_range_n_per_m",)
+#: The hand-written grasps, which take a fixed stiffness as ``NAME@K`` (K in N/m).
+HAND_WRITTEN = ("scripted", "oracle")
+
+
+def action_options(env_kwargs: dict[str, Any] | None) -> dict[str, Any]:
+    """The options of ``env_kwargs`` that shape the action (``ACTION_OPTIONS``), normalised
+    (a range as a list of floats) so that a config's and a command line's compare equal."""
+    kw = env_kwargs or {}
+    return {k: [float(v) for v in kw[k]] for k in ACTION_OPTIONS if kw.get(k) is not None}
+
+
+def fixed_stiffness(spec: str, env_kwargs: dict[str, Any]) -> tuple[str, float | None]:
+    """A hand-written grasp's spec split into its name and the stiffness kcp [N/m] of ``NAME@K``
+    (None: the nominal one); a K needs the env's stiffness action."""
+    base, at, k = spec.partition("@")
+    if not at:
+        return base, None
+    try:
+        kcp = float(k)
+    except ValueError:
+        raise SystemExit(f"--policy {spec}: the stiffness after '@' must be a number [N/m], got {k!r}") from None
+    if "stiffness_range_n_per_m" not in env_kwargs:
+        raise SystemExit(f"--policy {spec}: a fixed stiffness needs the env's stiffness action (--stiffness-range)")
+    lo, hi = env_kwargs["stiffness_range_n_per_m"]
+    if not lo <= kcp <= hi:
+        raise SystemExit(f"--policy {spec}: {kcp:g} N/m is outside the stiffness range [{lo:g}, {hi:g}] N/m")
+    return base, kcp
 
 
 class Policy:
@@ -27,10 +56,19 @@ class Policy:
     ``best/``) or an RLlib export (``train_rllib.py``'s ``best/`` or ``policy/``). The name in the
     report comes from ``spec`` (privileged policies' names start with ``oracle:``); the files are
     read from ``root`` (default ``spec``: a Ray task passes the copy it unpacked).
-    ``observation_mode`` is the env's mode the policy needs."""
+    ``observation_mode`` is the env's mode the policy needs.
 
-    def __init__(self, spec: str, root: Path | None = None) -> None:
+    ``env_kwargs``: the options of the env it acts on; those that shape the action
+    (``ACTION_OPTIONS``: the stiffness action) are kept in ``self.env_kwargs``, and every env the
+    benchmark runs it on is made with them. None: a trained policy's are its config's, the others'
+    none (Pinch-v1's six components); given, a trained policy's config must have the same. On an
+    env with the stiffness action, ``scripted@K`` and ``oracle@K`` hold kcp = K N/m (without
+    ``@K``: the nominal, the paper's 1333 N/m)."""
+
+    def __init__(self, spec: str, root: Path | None = None, env_kwargs: dict[str, Any] | None = None) -> None:
         self.spec = spec
+        self._given = None if env_kwargs is None else action_options(env_kwargs)
+        self.env_kwargs: dict[str, Any] = self._given or {}
         self.observation_mode = "flat"
         self._scripted, self._model, self._norm, self._random = None, None, None, False
         self._residual: Any = None  # tendon_env.residual.Residual of a residual policy
@@ -39,21 +77,17 @@ class Policy:
         self._inner: Policy | None = None  # the policy a privileged one feeds the true observation
         self._members: list[Policy] = []  # an ensemble's members (their network actions averaged)
         self._config: dict[str, Any] = {}  # an SB3 training output's config.yaml
-        if spec == "oracle":
-            from tendon_env.oracle import PrivilegedPinch
-
-            self.name, self._scripted, self.observation_mode = "oracle:PrivilegedPinch", PrivilegedPinch(), "dict"
+        if spec.split("@")[0] in HAND_WRITTEN:
+            self._hand_written(spec)
             return
         if spec.startswith(PRIVILEGED):
-            self._inner = Policy(spec[len(PRIVILEGED) :], root)
+            self._inner = Policy(spec[len(PRIVILEGED) :], root, env_kwargs)
+            self.env_kwargs = self._inner.env_kwargs
             self.name, self.observation_mode = f"oracle:{self._inner.name} (true observation)", "dict"
-            return
-        if spec == "scripted":
-            self.name, self._scripted = "scripted", ScriptedPinch()
             return
         if spec == "random":
             self.name, self._random = "random", True
-            self._action_len = int(tendon_env.PinchSpec().action_len)  # the task's, no world built
+            self._action_len = int(spec_of_env_kwargs(self.env_kwargs).action_len)  # the task's, no world built
             return
         run = Path(spec)
         root = run if root is None else root
@@ -68,6 +102,30 @@ class Policy:
             return
         self._load_sb3(spec, root, name)
 
+    def _hand_written(self, spec: str) -> None:
+        """The scripted grasp or the oracle, at the nominal stiffness or at ``@K``."""
+        base, kcp = fixed_stiffness(spec, self.env_kwargs)
+        task = spec_of_env_kwargs(self.env_kwargs)
+        held = "" if kcp is None else f" ({kcp:g} N/m)"
+        if base == "oracle":
+            from tendon_env.oracle import PrivilegedPinch
+
+            self._scripted, self.observation_mode = PrivilegedPinch(task, stiffness_n_per_m=kcp), "dict"
+            self.name = f"oracle:PrivilegedPinch{held}"
+        else:
+            self.name, self._scripted = f"scripted{held}", ScriptedPinch(task, stiffness_n_per_m=kcp)
+
+    def _own_action(self, spec: str, env_kwargs: dict[str, Any] | None) -> None:
+        """Takes the action options a trained policy was trained with; refuses another env's."""
+        own = action_options(env_kwargs)
+        if self._given is not None and own != self._given:
+            trained = own or "none (six components)"
+            raise SystemExit(
+                f"--policy {spec}: trained with the action options {trained}, the benchmark runs "
+                f"{self._given or 'none'} (--stiffness-range must match its config's stiffness_range_n_per_m)"
+            )
+        self.env_kwargs = own
+
     def _load_ensemble(self, spec: str, root: Path, name: str) -> None:
         """An ensemble (``train.py`` with ``ensemble_seeds``): members with one residual rule."""
         import yaml
@@ -75,14 +133,17 @@ class Policy:
         members = yaml.safe_load((root / ENSEMBLE_FILE).read_text()).get("members")
         if not members or not all(isinstance(m, str) for m in members):
             raise SystemExit(f"--policy {spec}: {ENSEMBLE_FILE} must list its members' directories, got {members!r}")
-        self._members = [Policy(str(Path(spec) / m), root / m) for m in members]
+        self._members = [Policy(str(Path(spec) / m), root / m, self._given) for m in members]
         first = self._members[0]
         if not all(m._model is not None and m._residual is not None and m.learned for m in self._members):
             raise SystemExit(f"--policy {spec}: an ensemble's members must be deployable SB3 residual policies")
         rules = [m._config["residual"] for m in self._members]
         if any(r != rules[0] for r in rules):
             raise SystemExit(f"--policy {spec}: the members' residual configs differ: {rules}")
+        if any(m.env_kwargs != first.env_kwargs for m in self._members):
+            raise SystemExit(f"--policy {spec}: the members were trained on different actions")
         self._residual, self.observation_mode = first._residual, first.observation_mode
+        self.env_kwargs = first.env_kwargs
         self.name = f"{first._config.get('algo', 'ppo')}+scripted:{name}"
 
     def _load_sb3(self, spec: str, root: Path, name: str) -> None:
@@ -100,6 +161,7 @@ class Policy:
                 "a train.py --out (or its best/) or a train_rllib.py export (its best/ or policy/)"
             )
         self._config = cfg = yaml.safe_load((root / "config.yaml").read_text())
+        self._own_action(spec, cfg.get("env_kwargs"))
         algo = cfg.get("algo", "ppo")
         self._model = (SAC if algo == "sac" else PPO).load(root / "model.zip", device="cpu")
         with open(root / "vecnormalize.pkl", "rb") as f:

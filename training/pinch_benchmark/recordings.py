@@ -42,7 +42,8 @@ def record_episode(
     """Runs ``policy`` on episode ``seed`` of ``tier`` and writes it to ``path``. The policy acts on
     ``batch`` rows (the episode in row 0), as in a benchmark run of ``batch`` envs."""
     # gym.make: the registered time limit ends the episode as in the benchmark.
-    env = gym.make(TIER_IDS[tier], observation_mode=policy.observation_mode, **(overrides or {}))
+    options = {**policy.env_kwargs, **(overrides or {})}  # the policy's action, then the task's fields
+    env = gym.make(TIER_IDS[tier], observation_mode=policy.observation_mode, **options)
     rec = RecordEpisode(env, path, header={"title": f"{policy.name} on `{tier}`, seed {seed}", "policy": policy.name})
     rows = Batch(env.observation_space, batch)
     obs, _ = rec.reset(seed=seed)

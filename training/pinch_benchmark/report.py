@@ -177,6 +177,18 @@ def success_rule(tiers: list[str]) -> str:
     return "Success: " + "; ".join(f"`{t}`: {r}" for t, r in rules.items()) + ". "
 
 
+def action_note(env_kwargs: dict[str, Any]) -> str:
+    """The report's sentence on the action every policy emits (the benchmark's action options)."""
+    if "stiffness_range_n_per_m" not in env_kwargs:
+        return ""  # Pinch-v1's six components (x_d, f_d), at the paper's fixed 1333 N/m
+    lo, hi = env_kwargs["stiffness_range_n_per_m"]
+    return (
+        "Action: seven components, x_d, f_d and the stiffness action (the Cartesian stiffness kcp of eq. (27), "
+        f"log-uniform over {lo:g}–{hi:g} N/m: `stiffness_range_n_per_m`); a grasp named `… (K N/m)` holds kcp = K, "
+        "`scripted` the paper's 1333 N/m. "
+    )
+
+
 def markdown(
     rows: Rows,
     tiers: list[str],
@@ -187,10 +199,12 @@ def markdown(
     media: bool,
     ceiling: tuple[Ceiling, Rows, int] | None = None,
     ablation: tuple[Rows, Ceiling, int] | None = None,
+    env_kwargs: dict[str, Any] | None = None,
 ) -> str:
     """``benchmark.md``: how it was made, success by tier (with the ceiling) and the tiers that
     separate two grasps, the ``hard`` ablation, then one table per tier (the ceiling's candidates
-    below the compared policies); ``media`` links the plots and GIFs."""
+    below the compared policies); ``media`` links the plots and GIFs; ``env_kwargs``: the
+    benchmark's action options (``Policy.env_kwargs``)."""
     best, privileged, ceiling_episodes = ceiling if ceiling and ceiling[2] else ({}, {}, 0)
     lines = [
         "# Pinch-v1 benchmark: graded tiers",
@@ -199,6 +213,7 @@ def markdown(
         f"(seeds {seeds[0]}–{seeds[-1]}, "
         "disjoint from the training seeds 0… and the evaluation seeds 100000…). "
         + success_rule(tiers)
+        + action_note(env_kwargs or {})
         + "The tiers and their ranges: the README's tier table (`tendon_env.envs.pinch.tier_table()`). "
         "Every episode's drawn conditions and results: [`episodes.csv`](episodes.csv).",
         "",

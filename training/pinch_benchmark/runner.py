@@ -96,11 +96,12 @@ def run_policy(
     num_threads: int = 0,
     overrides: dict[str, Any] | None = None,
 ) -> list[Episode]:
-    """Runs every seed once on a native vector env of the tier (with ``overrides`` of its
-    fields; ``num_threads`` rayon threads, 0 = all cores) in the policy's observation mode;
-    returns per-episode traces. The policy always acts on a batch of ``n_envs`` rows (padded
-    when fewer seeds than envs): a network's floating-point sums depend on the batch size, so a
-    shard of a Ray run gives the same episodes as the local run."""
+    """Runs every seed once on a native vector env of the tier (made with the policy's action
+    options, ``policy.env_kwargs``, and ``overrides`` of its fields; ``num_threads`` rayon
+    threads, 0 = all cores) in the policy's observation mode; returns per-episode traces. The
+    policy always acts on a batch of ``n_envs`` rows (padded when fewer seeds than envs): a
+    network's floating-point sums depend on the batch size, so a shard of a Ray run gives the
+    same episodes as the local run."""
     batch = n_envs
     n_envs = max(1, min(n_envs, len(seeds)))  # every env slot runs an episode
     env = tendon_env.make_vec(
@@ -109,7 +110,7 @@ def run_policy(
         num_threads=num_threads,
         observation_mode=policy.observation_mode,
         tier=tier,
-        **(overrides or {}),
+        **{**policy.env_kwargs, **(overrides or {})},
     )
     dt_s = float(env.task_spec.dt_s)
     todo = list(seeds)
