@@ -530,3 +530,40 @@ def test_the_stiffness_sweep_counts_the_per_episode_choice_and_refuses_benchmark
     for bad in (["--seed", "899999"], ["--kcp", "300"], ["--episodes", "0"]):
         refused = subprocess.run([sys.executable, script, *bad], capture_output=True, text=True, timeout=120)
         assert refused.returncode == 2 and bad[0] in refused.stderr, refused.stderr
+
+
+def test_a_training_mixture_is_each_batch_as_seeded_alone_and_its_config_is_checked(tmp_path) -> None:
+    """``mix``: the concatenated batches step as each does alone (seeds continuing across them),
+    dict observations included; bad mixtures are refused naming the key; the evaluation env
+    does not mix."""
+    import pytest
+    import yaml
+
+    from tendon_env.sb3 import ConcatVecEnv, TendonVecEnv
+
+    train = _training_module("train")
+    kw = {"num_threads": 1, "observation_mode": "dict", "max_episode_steps": 30}
+    joined = ConcatVecEnv([TendonVecEnv(3, tier="hard", **kw), TendonVecEnv(2, tier="shapes", **kw)])
+    alone = [TendonVecEnv(3, tier="hard", **kw), TendonVecEnv(2, tier="shapes", **kw)]
+    joined.seed(10), alone[0].seed(10), alone[1].seed(13)
+    obs, parts = joined.reset(), [a.reset() for a in alone]
+    rng = np.random.default_rng(0)
+    for _ in range(70):  # past two time limits: autoresets on both sides
+        for k in obs:
+            np.testing.assert_array_equal(obs[k], np.concatenate([p[k] for p in parts]))
+        act = rng.uniform(-1, 1, (5, 6)).astype(np.float32)
+        obs, rew, done, infos = joined.step(act)
+        steps = [alone[0].step(act[:3]), alone[1].step(act[3:])]
+        parts = [s[0] for s in steps]
+        np.testing.assert_array_equal(rew, np.concatenate([s[1] for s in steps]))
+        np.testing.assert_array_equal(done, np.concatenate([s[2] for s in steps]))
+        assert [i.get("is_success") for i in infos] == [i.get("is_success") for s in steps for i in s[3]]
+    assert joined.num_envs == 5 and joined.task_spec.action_len == 6
+    cfg = yaml.safe_load((ROOT / "training" / "configs" / "tiny_residual.yaml").read_text())
+    for bad in ({"nope": 1}, {"shapes": 0}, {"shapes": cfg["n_envs"]}, ["shapes"]):
+        (tmp_path / "c.yaml").write_text(yaml.safe_dump({**cfg, "mix": bad}))
+        with pytest.raises(SystemExit, match="mix"):
+            train.load_config(tmp_path / "c.yaml")
+    cfg["mix"] = {"shapes": 1}
+    assert train.make_env(cfg, cfg["n_envs"]).venv.venv.parts[1].num_envs == 1
+    assert not hasattr(train.make_env(cfg, 2, deploy=True).venv.venv, "parts")

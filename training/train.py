@@ -19,7 +19,10 @@ also reading the privileged block, PPO only, whose ``policy_kwargs.log_std_init`
 value per action component; or ``privileged``: SB3's ``MultiInputPolicy``, actor
 and critic reading it — a teacher or a ceiling, not deployable; both with the env in
 ``observation_mode="dict"``), and ``ensemble_seeds`` (a list of seeds instead of ``seed``: one
-member trained per seed, deployed as the mean of their actions; ``training/ensemble.py``).
+member trained per seed, deployed as the mean of their actions; ``training/ensemble.py``), and
+``mix`` (``{tier: n, …}``: n of the ``n_envs`` training envs run that tier instead of
+``env_kwargs``' own, with the same other options — a training mixture, e.g. ``hard`` with clean
+``shapes`` episodes; the evaluation stays on ``env_kwargs``; :class:`tendon_env.sb3.ConcatVecEnv`).
 
 Writes into ``--out``: ``config.yaml`` (as run), ``model.zip`` + ``vecnormalize.pkl`` (final),
 ``best/`` (best evaluation: model, statistics and config, loadable by benchmark.py),
@@ -47,9 +50,10 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList, Check
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
 from tendon_env.asymmetric import AsymmetricActorCriticPolicy
+from tendon_env.envs.pinch import TIERS
 from tendon_env.residual import CONFIG_KEYS as RESIDUAL_KEYS
 from tendon_env.residual import Residual, ResidualVecEnv, residual_kwargs
-from tendon_env.sb3 import TendonVecEnv
+from tendon_env.sb3 import ConcatVecEnv, TendonVecEnv
 from tendon_env.scripted import spec_of_env_kwargs
 
 ALGOS = {"ppo": PPO, "sac": SAC}
@@ -68,6 +72,7 @@ KEYS = {
     "residual",
     "policy",
     "ensemble_seeds",
+    "mix",
 }
 #: The ``policy`` key's choices: SB3's policy of each.
 POLICIES = {"mlp": "MlpPolicy", "asymmetric": AsymmetricActorCriticPolicy, "privileged": "MultiInputPolicy"}
@@ -127,7 +132,20 @@ def load_config(path: Path) -> dict[str, Any]:
         raise SystemExit(f"{path}: policy asymmetric needs algo ppo (an actor–critic), got {cfg['algo']!r}")
     if policy in DICT_POLICIES and cfg.get("env_kwargs", {}).get("observation_mode", "dict") != "dict":
         raise SystemExit(f"{path}: policy {policy} reads observation_mode 'dict'; drop env_kwargs.observation_mode")
+    check_mix(path, cfg)
     return cfg
+
+
+def check_mix(path: Path, cfg: dict[str, Any]) -> None:
+    """``mix``: tiers → env counts (≥ 1 each) leaving at least one env on ``env_kwargs``' tier."""
+    mix = cfg.get("mix")
+    if mix is None:
+        return
+    ok = isinstance(mix, dict) and all(t in TIERS and type(n) is int and n >= 1 for t, n in mix.items())
+    if not ok:
+        raise SystemExit(f"{path}: mix must map tiers ({', '.join(TIERS)}) to env counts ≥ 1, got {mix!r}")
+    if sum(mix.values()) >= cfg.get("n_envs", 1):
+        raise SystemExit(f"{path}: mix takes {sum(mix.values())} envs of n_envs {cfg.get('n_envs', 1)}; leave one")
 
 
 def evaluate(model: Any, env: VecNormalize, episodes: int, seed: int) -> tuple[float, float]:
@@ -242,7 +260,10 @@ def make_env(cfg: dict[str, Any], n_envs: int, deploy: bool = False) -> VecMonit
     kwargs = dict(cfg.get("env_kwargs", {}))
     if cfg.get("policy") in DICT_POLICIES:  # the privileged block
         kwargs["observation_mode"] = "dict"
-    env: VecEnv = TendonVecEnv(n_envs, num_threads=cfg.get("num_threads", 0), **kwargs)
+    mix = {} if deploy else cfg.get("mix") or {}  # the evaluation runs env_kwargs' own tier
+    sizes = [(kwargs, n_envs - sum(mix.values()))] + [({**kwargs, "tier": t}, n) for t, n in mix.items()]
+    parts = [TendonVecEnv(n, num_threads=cfg.get("num_threads", 0), **kw) for kw, n in sizes]
+    env: VecEnv = parts[0] if len(parts) == 1 else ConcatVecEnv(parts)
     if cfg.get("residual") is not None:
         env = ResidualVecEnv(env, **residual_kwargs(cfg["residual"], deploy))
     return VecMonitor(env)

@@ -1,4 +1,5 @@
-"""stable-baselines3 ``VecEnv`` over the native batch: ``TendonVecEnv(num_envs, **PinchEnv kwargs)``.
+"""stable-baselines3 ``VecEnv`` over the native batch: ``TendonVecEnv(num_envs, **PinchEnv kwargs)``;
+``ConcatVecEnv`` joins batches of different configurations (a training mixture of tiers).
 
 SB3 semantics: same-step autoreset; ``infos[i]["terminal_observation"]`` holds the last
 observation of a finished episode and ``infos[i]["TimeLimit.truncated"]`` tells a time-limit
@@ -111,3 +112,101 @@ class TendonVecEnv(VecEnv):
 
     def get_images(self) -> Sequence[np.ndarray | None]:
         return [self.venv.render_env(i) for i in range(self.num_envs)]
+
+
+class ConcatVecEnv(VecEnv):
+    """Several ``VecEnv`` of one observation and action space, as one: env indices follow the
+    parts' order (a training mixture, e.g. ``hard`` and ``shapes`` batches side by side).
+
+    ``seed(s)`` seeds part k's envs ``s + offset_k + i``, as one batch of the total size would
+    be; observations (arrays or dicts of arrays), rewards, dones and infos are concatenated.
+    Layouts and the task spec are the first part's."""
+
+    def __init__(self, parts: Sequence[VecEnv]) -> None:
+        if not parts:
+            raise ValueError("ConcatVecEnv needs at least one VecEnv")
+        first = parts[0]
+        for p in parts[1:]:
+            if p.observation_space != first.observation_space or p.action_space != first.action_space:
+                raise ValueError("ConcatVecEnv's parts must share the observation and action space")
+        self.parts = list(parts)
+        self._offsets = np.cumsum([0] + [p.num_envs for p in self.parts])
+        super().__init__(int(self._offsets[-1]), first.observation_space, first.action_space)
+
+    @property
+    def observation_layout(self) -> dict[str, slice]:
+        return self.parts[0].observation_layout
+
+    @property
+    def privileged_layout(self) -> dict[str, slice]:
+        return self.parts[0].privileged_layout
+
+    @property
+    def task_spec(self) -> Any:
+        from .scripted import task_spec
+
+        return task_spec(self.parts[0])
+
+    def _join(self, values: Sequence[Any]) -> Any:
+        if isinstance(values[0], dict):
+            return {k: np.concatenate([v[k] for v in values]) for k in values[0]}
+        return np.concatenate(values)
+
+    def seed(self, seed: int | None = None) -> Sequence[int | None]:
+        if seed is None:  # one draw for the whole batch, as SB3's VecEnv.seed
+            seed = int(np.random.randint(0, np.iinfo(np.uint32).max, dtype=np.uint32))
+        return [s for k, p in enumerate(self.parts) for s in p.seed(seed + int(self._offsets[k]))]
+
+    def set_options(self, options: list[dict] | dict | None = None) -> None:
+        for k, p in enumerate(self.parts):
+            p.set_options(options[self._offsets[k] : self._offsets[k + 1]] if isinstance(options, list) else options)
+
+    def reset(self) -> Any:
+        obs = self._join([p.reset() for p in self.parts])
+        self.reset_infos = [i for p in self.parts for i in p.reset_infos]
+        return obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        for k, p in enumerate(self.parts):
+            p.step_async(actions[self._offsets[k] : self._offsets[k + 1]])
+
+    def step_wait(self) -> VecEnvStepReturn:
+        results = [p.step_wait() for p in self.parts]
+        self.reset_infos = [i for p in self.parts for i in p.reset_infos]
+        obs = self._join([r[0] for r in results])
+        rewards, dones = (np.concatenate([r[j] for r in results]) for j in (1, 2))
+        return obs, rewards, dones, [i for r in results for i in r[3]]
+
+    def close(self) -> None:
+        for p in self.parts:
+            p.close()
+
+    def _where(self, indices: VecEnvIndices) -> list[tuple[VecEnv, list[int]]]:
+        """Each part with its own indices among ``indices``."""
+        idx = list(self._get_indices(indices))
+        out = []
+        for k, p in enumerate(self.parts):
+            lo, hi = int(self._offsets[k]), int(self._offsets[k + 1])
+            mine = [i - lo for i in idx if lo <= i < hi]
+            if mine:
+                out.append((p, mine))
+        return out
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        return [v for p, i in self._where(indices) for v in p.get_attr(attr_name, i)]
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        for p, i in self._where(indices):
+            p.set_attr(attr_name, value, None if len(i) == p.num_envs else i)
+
+    def env_method(
+        self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any
+    ) -> list[Any]:
+        parts = self._where(indices)
+        return [v for p, i in parts for v in p.env_method(method_name, *method_args, indices=i, **method_kwargs)]
+
+    def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None) -> list[bool]:
+        return [v for p, i in self._where(indices) for v in p.env_is_wrapped(wrapper_class, i)]
+
+    def get_images(self) -> Sequence[np.ndarray | None]:
+        return [img for p in self.parts for img in p.get_images()]
