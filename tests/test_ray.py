@@ -27,6 +27,9 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 TRAINING = ROOT / "training"
 POLICY = str(ROOT / "training" / "policies" / "ppo_residual_pinch")  # the shipped learned policy
+# The benchmark runs it on the action it was trained on (its config's stiffness action, if any).
+_RANGE = yaml.safe_load((Path(POLICY) / "config.yaml").read_text())["env_kwargs"].get("stiffness_range_n_per_m")
+ACTION_FLAGS = [] if _RANGE is None else ["--stiffness-range", *(str(x) for x in _RANGE)]
 sys.path.insert(0, str(TRAINING))
 from ray_cluster import LocalCluster, local_cluster  # noqa: E402
 
@@ -62,6 +65,7 @@ def bench_cmd(out: Path, *extra: str, policies: tuple[str, ...] = ("scripted",))
         sys.executable,
         str(TRAINING / "benchmark.py"),
         *pol,
+        *ACTION_FLAGS,
         "--episodes",
         "16",
         "--n-envs",

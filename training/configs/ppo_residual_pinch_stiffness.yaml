@@ -1,11 +1,12 @@
 # The shipped residual config (ppo_residual_pinch.yaml) on the variable-impedance action: the env's
 # seventh action component sets the Cartesian stiffness kcp of eq. (27), log-uniformly over
-# 150–3000 N/m; the scripted base holds 600 N/m (its best fixed stiffness on validation seeds), the
-# residual corrects x_d and f_d by at most 0.5 of each normalised component and kcp by up to 2
-# (the whole range), with an exploration of its own on kcp (log_std −1 against −2: with the x_d
-# and f_d σ it kept kcp within ±3 % of its base). Members chosen on validation seeds 300000… (not
-# the shipped policy's 100000…). Measured against the scripted grasp at fixed stiffnesses in
-# training/policies/ppo_residual_pinch/README.md ("A variable-impedance action").
+# 150–3000 N/m; the scripted base holds the paper's 1333 N/m, the residual corrects x_d and f_d by
+# at most 0.5 of each normalised component and kcp by up to 2 (the whole range), with an
+# exploration of its own on kcp (log_std −1 against −2: with the x_d and f_d σ it kept kcp within
+# ±3 % of its base); 4 of the 16 training envs run `shapes` (clean episodes of every object: trained
+# on `hard` alone it lost `shapes` and `default`). Members chosen on validation seeds 300000… (not
+# the shipped policy's 100000…). Every variant measured: training/policies/ppo_residual_pinch/README.md
+# ("A variable-impedance action").
 algo: ppo
 ensemble_seeds: [0, 1, 2]
 n_envs: 16
@@ -13,8 +14,9 @@ num_threads: 1
 torch_threads: 1
 total_timesteps: 1000000
 env_kwargs: {tier: hard, w_force: 3.0, w_saturation: 1.0, stiffness_range_n_per_m: [150.0, 3000.0]}
-residual: {scale: [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 2.0], during: hold, smoothing: 0.8, deploy_smoothing: 0.97, stiffness_n_per_m: 600.0}
+residual: {scale: [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 2.0], during: hold, smoothing: 0.8, deploy_smoothing: 0.97}
 policy: asymmetric
+mix: {shapes: 4}
 normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0, gamma: 0.99}
 hyperparams:
   n_steps: 256
