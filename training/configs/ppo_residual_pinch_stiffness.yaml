@@ -3,8 +3,9 @@
 # 150–3000 N/m; the scripted base holds the paper's 1333 N/m, the residual corrects x_d and f_d by
 # at most 0.5 of each normalised component and kcp by up to 2 (the whole range), with an
 # exploration of its own on kcp (log_std −1 against −2: with the x_d and f_d σ it kept kcp within
-# ±3 % of its base); 4 of the 16 training envs run `shapes` (clean episodes of every object: trained
-# on `hard` alone it lost `shapes` and `default`). Members chosen on validation seeds 300000… (not
+# ±3 % of its base); 7 of the 16 training envs run clean tiers, 3 `shapes`, 2 `force_tracking` and
+# 2 `model_error` (trained on `hard` alone it lost them; with `shapes` alone it was level with the
+# scripted grasp on the other two). Members chosen on validation seeds 300000… (not
 # the shipped policy's 100000…). Every variant measured: training/policies/ppo_residual_pinch/README.md
 # ("A variable-impedance action").
 algo: ppo
@@ -16,7 +17,7 @@ total_timesteps: 1000000
 env_kwargs: {tier: hard, w_force: 3.0, w_saturation: 1.0, stiffness_range_n_per_m: [150.0, 3000.0]}
 residual: {scale: [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 2.0], during: hold, smoothing: 0.8, deploy_smoothing: 0.97}
 policy: asymmetric
-mix: {shapes: 4}
+mix: {shapes: 3, force_tracking: 2, model_error: 2}
 normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0, gamma: 0.99}
 hyperparams:
   n_steps: 256
