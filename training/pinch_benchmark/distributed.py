@@ -14,10 +14,10 @@ from .runner import Episode, NoProgress, Results, run_policy
 
 def pack(spec: str) -> dict[str, bytes] | None:
     """The files a policy loads from (a Ray task on another node cannot read ours), or None."""
-    from .policies import ENSEMBLE_FILE, HAND_WRITTEN, PRIVILEGED
+    from .policies import ENSEMBLE_FILE, PRIVILEGED, hand_written
 
     spec = spec.removeprefix(PRIVILEGED)  # a privileged policy loads its inner policy's files
-    if spec == "random" or spec.split("@")[0] in HAND_WRITTEN:
+    if spec == "random" or hand_written(spec):
         return None
     from tendon_env import rllib
 

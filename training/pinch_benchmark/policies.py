@@ -28,6 +28,11 @@ def action_options(env_kwargs: dict[str, Any] | None) -> dict[str, Any]:
     return {k: [float(v) for v in kw[k]] for k in ACTION_OPTIONS if kw.get(k) is not None}
 
 
+def hand_written(spec: str) -> bool:
+    """Whether ``spec`` names a hand-written grasp (``scripted``, ``oracle``, maybe ``@K``)."""
+    return spec.partition("@")[0] in HAND_WRITTEN
+
+
 def fixed_stiffness(spec: str, env_kwargs: dict[str, Any]) -> tuple[str, float | None]:
     """A hand-written grasp's spec split into its name and the stiffness kcp [N/m] of ``NAME@K``
     (None: the nominal one); a K needs the env's stiffness action."""
@@ -77,7 +82,7 @@ class Policy:
         self._inner: Policy | None = None  # the policy a privileged one feeds the true observation
         self._members: list[Policy] = []  # an ensemble's members (their network actions averaged)
         self._config: dict[str, Any] = {}  # an SB3 training output's config.yaml
-        if spec.split("@")[0] in HAND_WRITTEN:
+        if hand_written(spec):
             self._hand_written(spec)
             return
         if spec.startswith(PRIVILEGED):
