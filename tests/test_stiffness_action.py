@@ -180,3 +180,32 @@ def test_the_benchmarks_hand_written_grasps_hold_a_fixed_stiffness_and_random_dr
                 parse_args(["--policy", "scripted", "--stiffness-range", *bad_range])
     finally:
         sys.path.remove(str(root / "training"))
+
+
+def test_the_viewer_records_a_grasp_at_a_fixed_stiffness_and_refuses_it_without_the_action(tmp_path, capsys) -> None:
+    """``training/view.py --stiffness-range`` records what the benchmark runs as ``scripted@K`` (the
+    same outcome as the benchmark runner's episode of that seed); a K without the action, or a bad
+    range, is refused."""
+    root = Path(__file__).resolve().parents[1]
+    sys.path.insert(0, str(root / "training"))
+    try:
+        import view
+
+        from pinch_benchmark.policies import Policy
+        from pinch_benchmark.runner import NoProgress, run_policy
+
+        out = tmp_path / "ep.rrd"
+        view.main(["--policy", "scripted@600", "--stiffness-range", *map(str, RANGE), "--seed", "4", "--out", str(out)])
+        printed = capsys.readouterr().out
+        assert out.stat().st_size > 0 and "scripted (600 N/m) on default, seed 4: success" in printed
+        ran = run_policy(
+            Policy("scripted@600", env_kwargs={"stiffness_range_n_per_m": RANGE}), [4], 1, NoProgress(), "default", 1
+        )
+        assert ran[0].success
+        with pytest.raises(SystemExit, match="--stiffness-range"):
+            view.main(["--policy", "scripted@600", "--out", str(tmp_path / "no.rrd")])
+        with pytest.raises(SystemExit):
+            view.main(["--policy", "scripted", "--stiffness-range", "3000", "150"])
+    finally:
+        sys.path.remove(str(root / "training"))
+        sys.modules.pop("view", None)

@@ -5,7 +5,9 @@
     python training/view.py --policy training/policies/ppo_residual_pinch --tier hard --seed 900003 --serve
 
 ``--policy`` takes what ``training/benchmark.py --policy`` takes (``scripted``, ``random``,
-``oracle``, a training output, an RLlib export). ``--serve`` writes the recording, then serves
+``oracle``, a training output, an RLlib export); ``--stiffness-range LO HI`` puts it on the stiffness
+action as the benchmark's flag does (``scripted@600`` holds 600 N/m; a policy trained on the action
+takes its config's range without the flag). ``--serve`` writes the recording, then serves
 rerun's web viewer on 127.0.0.1 (``--web-port``, gRPC on ``--grpc-port``) until interrupted; the
 URL to open is printed. Needs the viewer extra: ``pip install "tendon_env[viewer]"``.
 """
@@ -19,7 +21,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from pinch_benchmark.cli import BENCHMARK_SEED  # noqa: E402
+from pinch_benchmark.cli import BENCHMARK_SEED, action_kwargs, add_stiffness_range  # noqa: E402
 from pinch_benchmark.policies import Policy  # noqa: E402
 from pinch_benchmark.recordings import record_episode  # noqa: E402
 from tendon_env.envs.pinch import TIERS  # noqa: E402
@@ -35,6 +37,7 @@ def parser() -> argparse.ArgumentParser:
         default=BENCHMARK_SEED,
         help=f"the episode's seed (default {BENCHMARK_SEED}, the benchmark's first)",
     )
+    add_stiffness_range(p)
     p.add_argument("--out", type=Path, default=Path("episode.rrd"), help="the recording (default episode.rrd)")
     p.add_argument("--serve", action="store_true", help="serve rerun's web viewer on 127.0.0.1 after recording")
     p.add_argument("--web-port", type=int, default=9090, help="the web viewer's HTTP port (default 9090)")
@@ -64,8 +67,9 @@ def viewer_url(web_port: int, grpc_port: int) -> str:
 
 
 def main(argv: list[str] | None = None) -> None:
-    a = parser().parse_args(argv)
-    policy = Policy(a.policy)
+    p = parser()
+    a = p.parse_args(argv)
+    policy = Policy(a.policy, env_kwargs=action_kwargs(p, a) or None)
     r = record_episode(policy, a.tier, a.seed, a.out)
     outcome = "success" if r.success else "failure"
     print(f"{a.out}: {policy.name} on {a.tier}, seed {a.seed}: {outcome}, {len(r.force)} steps")

@@ -63,6 +63,30 @@ from .stats import metrics
 BENCHMARK_SEED = 900_000
 
 
+def add_stiffness_range(p: argparse.ArgumentParser) -> None:
+    """``--stiffness-range LO HI``: the policies act on the env's stiffness action."""
+    p.add_argument(
+        "--stiffness-range",
+        type=float,
+        nargs=2,
+        metavar=("LO", "HI"),
+        help="every policy acts on the env's stiffness action (PinchConfig.stiffness_range_n_per_m = [LO, HI] "
+        "N/m; a trained policy must have been trained on it); 'scripted@K' and 'oracle@K' hold K N/m",
+    )
+
+
+def action_kwargs(p: argparse.ArgumentParser, a: argparse.Namespace) -> dict[str, list[float]]:
+    """The env options ``--stiffness-range`` asks for (none without it), checked by the spec: a bad
+    range exits with the usage and the spec's message."""
+    if a.stiffness_range is None:
+        return {}
+    try:
+        tendon_env.PinchSpec({"stiffness_range_n_per_m": a.stiffness_range})
+    except ValueError as e:
+        p.error(f"--stiffness-range: {e}")
+    return {"stiffness_range_n_per_m": a.stiffness_range}
+
+
 def parser() -> argparse.ArgumentParser:
     """The command line of ``training/benchmark.py``."""
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -79,14 +103,7 @@ def parser() -> argparse.ArgumentParser:
         help="native vector envs per policy (results do not depend on it; slots without an episode left idle, "
         "so more envs mean larger batches, fewer Python calls per episode)",
     )
-    p.add_argument(
-        "--stiffness-range",
-        type=float,
-        nargs=2,
-        metavar=("LO", "HI"),
-        help="every policy acts on the env's stiffness action (PinchConfig.stiffness_range_n_per_m = [LO, HI] "
-        "N/m; a trained policy must have been trained on it); 'scripted@K' and 'oracle@K' hold K N/m",
-    )
+    add_stiffness_range(p)
     p.add_argument("--out", type=Path, default=Path("results"))
     p.add_argument("--no-random", action="store_true", help="leave out the random policy (the floor)")
     p.add_argument(
@@ -141,11 +158,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         p.error("--n-envs must be at least 1")
     if a.shard_size < 1:
         p.error("--shard-size must be at least 1")
-    if a.stiffness_range is not None:
-        try:
-            tendon_env.PinchSpec({"stiffness_range_n_per_m": a.stiffness_range})
-        except ValueError as e:
-            p.error(f"--stiffness-range: {e}")
+    a.action_kwargs = action_kwargs(p, a)
     for flag in ("ceiling_episodes", "ablation_episodes", "record_failures"):
         if getattr(a, flag) < 0:
             p.error(f"--{flag.replace('_', '-')} must be at least 0")
@@ -214,8 +227,7 @@ def main(argv: list[str] | None = None) -> None:
     torch.set_num_threads(1)  # one intra-op thread: the same floating-point sums on every machine
     a.out.mkdir(parents=True, exist_ok=True)
     specs = ([] if a.no_random or "random" in a.policy else ["random"]) + a.policy
-    env = {} if a.stiffness_range is None else {"stiffness_range_n_per_m": a.stiffness_range}
-    policies = [Policy(s, env_kwargs=env) for s in specs]
+    policies = [Policy(s, env_kwargs=a.action_kwargs) for s in specs]
     tiers = [t for t in TIERS if t in (a.tier or TIERS)]
     seeds = list(range(a.seed, a.seed + a.episodes))
     jobs = [Job(t, t, p, seeds) for t in tiers for p in policies]
@@ -252,7 +264,7 @@ def main(argv: list[str] | None = None) -> None:
         media=not a.no_media,
         ceiling=(ceiling, privileged_rows, len(cseeds)),
         ablation=ablated if labels else None,
-        env_kwargs=env,
+        env_kwargs=a.action_kwargs,
     )
     if a.record_failures:
         report += "\n" + "\n".join(recorded_failures(a, results, policies))
