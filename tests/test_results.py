@@ -208,6 +208,26 @@ def test_the_report_lists_the_tiers_that_separate_two_grasps() -> None:
         assert (f"- `{tier}`:" in listed) == any(separated(res, a, b) for a, b in pairs), tier
 
 
+@pytest.mark.parametrize("report", list(REPORTS))
+def test_the_reports_paired_test_is_computed_from_its_episodes(report) -> None:
+    """The paired table (each two grasps' discordant episodes and McNemar's p) is what the
+    report's own episodes.csv gives, tier by tier and pair by pair."""
+    from pinch_benchmark.report import paired_table
+    from pinch_benchmark.runner import Episode
+    from pinch_benchmark.stats import paired
+
+    out = REPORTS[report]
+    text = (out / "benchmark.md").read_text()
+    section = text.split("## Paired on the same episodes")[1].split("\n## ")[0]
+    results: dict[str, dict[str, list[Episode]]] = {}
+    for r in episodes(out / "episodes.csv"):
+        if not r["policy"].startswith("oracle:"):
+            ep = Episode(tier=r["tier"], seed=int(r["seed"]), success=r["success"] == "1")
+            results.setdefault(r["tier"], {}).setdefault(r["policy"], []).append(ep)
+    rows = [line for line in paired_table(paired(results)) if line.startswith("| `")]
+    assert len(rows) == len(results) and rows == [line for line in section.splitlines() if line.startswith("| `")]
+
+
 def test_the_shipped_learned_policy_is_at_least_the_scripted_grasp_on_every_tier() -> None:
     """Issue 11's bar (point estimates, ≥ 200 held-out episodes per tier): ≥ every scripted grasp
     of the report (on a stiffness action, at every fixed stiffness it holds) on every tier, ≥ 0.9

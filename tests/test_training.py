@@ -309,6 +309,44 @@ def test_evaluate_counts_a_fixed_number_of_episodes_per_env() -> None:
     assert mean == 5.0  # (4·0 + 4·10) / 8
 
 
+def test_the_paired_test_counts_the_discordant_episodes_and_is_mcnemars_exact_test() -> None:
+    """``paired``: over the seeds two grasps share, the episodes each holds that the other drops,
+    and the exact McNemar p-value, against its definition (twice the smaller binomial tail of the
+    discordant episodes at ½, at most 1); random is never a side; the report prints every pair."""
+    import math
+
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    bench = _training_module("benchmark")
+
+    def exact(w: int, lost: int) -> float:
+        n = w + lost
+        return min(1.0, 2 * sum(math.comb(n, k) for k in range(min(w, lost) + 1)) / 2**n) if n else 1.0
+
+    @settings(max_examples=100, deadline=None)
+    @given(st.lists(st.tuples(st.booleans(), st.booleans(), st.booleans()), min_size=1, max_size=60), st.integers(0, 5))
+    def check(outcomes: list[tuple[bool, bool, bool]], skip: int) -> None:
+        ep = lambda seed, ok: bench.Episode(tier="t", seed=seed, success=ok)  # noqa: E731
+        res = {
+            "random": [ep(i, r) for i, (r, _, _) in enumerate(outcomes)],
+            "a": [ep(i, a) for i, (_, a, _) in enumerate(outcomes)],
+            "b": [ep(i, b) for i, (_, _, b) in enumerate(outcomes)][skip:],  # b ran fewer seeds
+        }
+        pairs = bench.paired({"t": res})["t"]
+        assert list(pairs) == [("a", "b")]
+        shared = outcomes[skip:]
+        w, lost, p = pairs[("a", "b")]
+        assert (w, lost) == (sum(a and not b for _, a, b in shared), sum(b and not a for _, a, b in shared))
+        assert math.isclose(p, exact(w, lost), rel_tol=1e-9) and math.isclose(p, bench.mcnemar(lost, w))
+        table = "\n".join(bench.paired_table({"t": pairs}))
+        assert f"| `t` | +{w} −{lost} (p = {p:.2g}) |" in table and "random" not in table
+
+    check()
+    # A hand-computed case: 12 against 2 discordant episodes, p = 2·(1 + 14 + 91)/2¹⁴ = 0.0129.
+    assert math.isclose(bench.mcnemar(12, 2), 212 / 2**14)
+
+
 def test_the_report_names_exactly_the_tiers_whose_intervals_separate_two_grasps() -> None:
     from hypothesis import given, settings
     from hypothesis import strategies as st

@@ -8,12 +8,14 @@ from pinch_benchmark.cli import main
 from pinch_benchmark.distributed import pack, run_on_ray, run_shard
 from pinch_benchmark.media import PANELS, animation, plots
 from pinch_benchmark.policies import Policy
-from pinch_benchmark.report import HEADER, episodes_csv, markdown, separations, summary, table
+from pinch_benchmark.report import HEADER, episodes_csv, markdown, paired_table, separations, summary, table
 from pinch_benchmark.runner import Episode, drawn_conditions, run_policy
 from pinch_benchmark.stats import (
     disjoint,
     force_rms,
+    mcnemar,
     metrics,
+    paired,
     separating_pairs,
     success_curve,
     time_to_stable,
@@ -32,7 +34,10 @@ __all__ = [
     "force_rms",
     "main",
     "markdown",
+    "mcnemar",
     "metrics",
+    "paired",
+    "paired_table",
     "pack",
     "plots",
     "run_on_ray",

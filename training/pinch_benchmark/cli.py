@@ -26,7 +26,8 @@ condition group off (``OUT/ablation.csv``, and a table in the report). With
 ``--record-failures N``, the first N failed episodes per tier and policy are re-run and recorded
 for rerun's timeline viewer (``OUT/recordings/*.rrd``, linked from the report; ``rerun FILE``).
 
-Writes ``OUT/benchmark.md`` (success by tier with 95 % Wilson intervals, then per tier: time to a
+Writes ``OUT/benchmark.md`` (success by tier with 95 % Wilson intervals, the paired test of every two
+grasps on their shared episodes (McNemar's exact test), then per tier: time to a
 stable grasp, grip-force RMS error against the target the observation shows, slip, peak tendon
 force, tendon-range and torque-scaling ticks), ``OUT/episodes.csv`` (one row per episode: its
 drawn conditions and results), ``OUT/success_vs_conditions.png`` (success against each varied
@@ -56,7 +57,7 @@ from .media import animation, plots
 from .policies import Policy
 from .report import episodes_csv, markdown
 from .runner import Results, run_policy
-from .stats import metrics
+from .stats import metrics, paired
 
 #: The benchmark's first episode seed: its episodes are seeds 900000 and up, which no training,
 #: evaluation or validation run uses.
@@ -265,6 +266,7 @@ def main(argv: list[str] | None = None) -> None:
         ceiling=(ceiling, privileged_rows, len(cseeds)),
         ablation=ablated if labels else None,
         env_kwargs=a.action_kwargs,
+        pairs=paired(results),
     )
     if a.record_failures:
         report += "\n" + "\n".join(recorded_failures(a, results, policies))

@@ -12,7 +12,7 @@ from tendon_env.envs.pinch import TIER_IDS, TIERS, tier_overrides
 
 from .ceiling import ABLATED, CEILING
 from .runner import Results
-from .stats import Rows, force_rms, separating_pairs, time_to_stable
+from .stats import Paired, Rows, force_rms, separating_pairs, time_to_stable
 
 #: Per task label: the ceiling's metrics and which candidate it is (``ceiling.ceiling_rows``).
 Ceiling = dict[str, tuple[dict[str, float], str]]
@@ -157,6 +157,28 @@ def separations(rows: Rows) -> list[str]:
     return lines or ["- none: on every tier the grasps' intervals overlap"]
 
 
+def paired_table(pairs: Paired) -> list[str]:
+    """The paired comparison: per tier and pair of grasps, the episodes each holds that the other
+    drops and McNemar's exact p-value on them."""
+    cols = list(next(iter(pairs.values())))
+    if not cols:
+        return []
+    lines = [
+        "## Paired on the same episodes (exact McNemar test)",
+        "",
+        "Every grasp ran the same seeds, so two grasps differ only on the episodes one holds and the other "
+        "drops. A cell `+w −l (p = …)`: the first grasp holds w episodes that the second drops, drops l that "
+        "it holds; p is the exact two-sided McNemar p-value (a fair coin per discordant episode, "
+        "`scipy.stats.binomtest`), which resolves differences that overlapping intervals do not.",
+        "",
+        "| tier | " + " | ".join(f"{a} vs {b}" for a, b in cols) + " |",
+        "|---|" + "---|" * len(cols),
+    ]
+    for tier, res in pairs.items():
+        lines.append(f"| `{tier}` | " + " | ".join(f"+{w} −{lost} (p = {p:.2g})" for w, lost, p in res.values()) + " |")
+    return [*lines, ""]
+
+
 def success_rule(tiers: list[str]) -> str:
     """The success rule as the tasks of ``tiers`` count it (from their specs, so the report says
     what the task counts); one sentence when every tier counts alike, else one per tier."""
@@ -200,11 +222,12 @@ def markdown(
     ceiling: tuple[Ceiling, Rows, int] | None = None,
     ablation: tuple[Rows, Ceiling, int] | None = None,
     env_kwargs: dict[str, Any] | None = None,
+    pairs: Paired | None = None,
 ) -> str:
     """``benchmark.md``: how it was made, success by tier (with the ceiling) and the tiers that
     separate two grasps, the ``hard`` ablation, then one table per tier (the ceiling's candidates
-    below the compared policies); ``media`` links the plots and GIFs; ``env_kwargs``: the
-    benchmark's action options (``Policy.env_kwargs``)."""
+    below the compared policies), the paired test (``pairs``: ``stats.paired``); ``media`` links
+    the plots and GIFs; ``env_kwargs``: the benchmark's action options (``Policy.env_kwargs``)."""
     best, privileged, ceiling_episodes = ceiling if ceiling and ceiling[2] else ({}, {}, 0)
     lines = [
         "# Pinch-v1 benchmark: graded tiers",
@@ -226,6 +249,7 @@ def markdown(
         "",
         *separations(rows),
         "",
+        *(paired_table(pairs) if pairs else []),
     ]
     if media:
         lines += [

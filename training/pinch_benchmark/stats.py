@@ -1,5 +1,6 @@
-"""The report's statistics: Wilson intervals and the rule that separates two policies, per-episode
-and per-tier metrics, success against a drawn condition."""
+"""The report's statistics: Wilson intervals and the rule that separates two policies, the paired
+test on the episodes two policies share, per-episode and per-tier metrics, success against a
+drawn condition."""
 
 from __future__ import annotations
 
@@ -22,7 +23,7 @@ def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
     d = 1 + z * z / n
     c = (p + z * z / (2 * n)) / d
     h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
-    return (c - h, c + h)
+    return (max(c - h, 0.0), min(c + h, 1.0))  # clipped: rounding must not print −0.000
 
 
 def disjoint(lo_a: Any, hi_a: Any, lo_b: Any, hi_b: Any) -> Any:
@@ -43,6 +44,36 @@ def separating_pairs(rows: Rows) -> dict[str, list[tuple[str, str]]]:
             for b in names[k + 1 :]
             if disjoint(res[a]["ci_lo"], res[a]["ci_hi"], res[b]["ci_lo"], res[b]["ci_hi"])
         ]
+    return out
+
+
+#: Per tier, per pair of grasps (a, b): the episodes a holds and b does not, the reverse, and the
+#: exact two-sided p-value of McNemar's test on them.
+Paired = dict[str, dict[tuple[str, str], tuple[int, int, float]]]
+
+
+def mcnemar(wins: int, losses: int) -> float:
+    """Exact two-sided McNemar p-value: under "the two grasps are equally good", each discordant
+    episode is a fair coin (scipy's binomial test on them); 1 without a discordant episode."""
+    from scipy.stats import binomtest  # the train extra's: only the report needs it
+
+    return float(binomtest(wins, wins + losses, 0.5).pvalue) if wins + losses else 1.0
+
+
+def paired(results: dict[str, dict[str, list[Episode]]]) -> Paired:
+    """Every pair of grasps (random left out), on each tier, over the seeds both ran: the same
+    episodes, so a paired test resolves differences that the two intervals do not."""
+    out: Paired = {}
+    for tier, res in results.items():
+        names = [n for n in res if n != "random"]
+        won = {n: {e.seed: e.success for e in res[n]} for n in names}
+        out[tier] = {}
+        for k, a in enumerate(names):
+            for b in names[k + 1 :]:
+                seeds = won[a].keys() & won[b].keys()
+                wins = sum(won[a][s] and not won[b][s] for s in seeds)
+                losses = sum(won[b][s] and not won[a][s] for s in seeds)
+                out[tier][(a, b)] = (wins, losses, mcnemar(wins, losses))
     return out
 
 
