@@ -605,3 +605,21 @@ def test_a_training_mixture_is_each_batch_as_seeded_alone_and_its_config_is_chec
     cfg["mix"] = {"shapes": 1}
     assert train.make_env(cfg, cfg["n_envs"]).venv.venv.parts[1].num_envs == 1
     assert not hasattr(train.make_env(cfg, 2, deploy=True).venv.venv, "parts")
+
+
+def test_a_per_component_exploration_needs_the_asymmetric_policy(tmp_path) -> None:
+    """``log_std_init`` as one value per action component is the asymmetric policy's; SB3's own
+    policies take one number, and a list is refused naming the field (not a torch TypeError)."""
+    import pytest
+    import yaml
+
+    train = _training_module("train")
+    cfg = yaml.safe_load((ROOT / "training" / "configs" / "tiny_residual.yaml").read_text())
+    cfg["hyperparams"].setdefault("policy_kwargs", {})["log_std_init"] = [-2.0] * 6
+    for policy in ("mlp", "privileged", "asymmetric"):
+        (tmp_path / "c.yaml").write_text(yaml.safe_dump({**cfg, "policy": policy}))
+        if policy == "asymmetric":
+            assert train.load_config(tmp_path / "c.yaml")["policy"] == "asymmetric"
+        else:
+            with pytest.raises(SystemExit, match="log_std_init.*policy asymmetric"):
+                train.load_config(tmp_path / "c.yaml")

@@ -132,6 +132,12 @@ def load_config(path: Path) -> dict[str, Any]:
         raise SystemExit(f"{path}: policy asymmetric needs algo ppo (an actor–critic), got {cfg['algo']!r}")
     if policy in DICT_POLICIES and cfg.get("env_kwargs", {}).get("observation_mode", "dict") != "dict":
         raise SystemExit(f"{path}: policy {policy} reads observation_mode 'dict'; drop env_kwargs.observation_mode")
+    log_std = cfg.get("hyperparams", {}).get("policy_kwargs", {}).get("log_std_init")
+    if isinstance(log_std, list) and policy != "asymmetric":
+        raise SystemExit(
+            f"{path}: hyperparams.policy_kwargs.log_std_init: one value per action component needs "
+            f"policy asymmetric (SB3's {POLICIES[policy]} takes one number), got {log_std!r}"
+        )
     check_mix(path, cfg)
     return cfg
 
