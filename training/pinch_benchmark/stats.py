@@ -4,7 +4,9 @@ drawn condition."""
 
 from __future__ import annotations
 
+import itertools
 import math
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
@@ -32,16 +34,19 @@ def disjoint(lo_a: Any, hi_a: Any, lo_b: Any, hi_b: Any) -> Any:
     return (lo_a > hi_b) | (lo_b > hi_a)
 
 
+def grasp_pairs(names: Iterable[str]) -> list[tuple[str, str]]:
+    """Every two of the compared grasps, in order (random left out: it is the floor)."""
+    return list(itertools.combinations([n for n in names if n != "random"], 2))
+
+
 def separating_pairs(rows: Rows) -> dict[str, list[tuple[str, str]]]:
     """Per tier, the pairs of grasps (random left out: it is the floor) whose 95 % intervals are
     disjoint, better one first; every tier of ``rows``, in order, with its pairs (maybe none)."""
     out: dict[str, list[tuple[str, str]]] = {}
     for tier, res in rows.items():
-        names = [n for n in res if n != "random"]
         out[tier] = [
             (a, b) if res[a]["success"] > res[b]["success"] else (b, a)
-            for k, a in enumerate(names)
-            for b in names[k + 1 :]
+            for a, b in grasp_pairs(res)
             if disjoint(res[a]["ci_lo"], res[a]["ci_hi"], res[b]["ci_lo"], res[b]["ci_hi"])
         ]
     return out
@@ -65,15 +70,13 @@ def paired(results: dict[str, dict[str, list[Episode]]]) -> Paired:
     episodes, so a paired test resolves differences that the two intervals do not."""
     out: Paired = {}
     for tier, res in results.items():
-        names = [n for n in res if n != "random"]
-        won = {n: {e.seed: e.success for e in res[n]} for n in names}
+        won = {n: {e.seed: e.success for e in eps} for n, eps in res.items()}
         out[tier] = {}
-        for k, a in enumerate(names):
-            for b in names[k + 1 :]:
-                seeds = won[a].keys() & won[b].keys()
-                wins = sum(won[a][s] and not won[b][s] for s in seeds)
-                losses = sum(won[b][s] and not won[a][s] for s in seeds)
-                out[tier][(a, b)] = (wins, losses, mcnemar(wins, losses))
+        for a, b in grasp_pairs(res):
+            seeds = won[a].keys() & won[b].keys()
+            wins = sum(won[a][s] and not won[b][s] for s in seeds)
+            losses = sum(won[b][s] and not won[a][s] for s in seeds)
+            out[tier][(a, b)] = (wins, losses, mcnemar(wins, losses))
     return out
 
 
