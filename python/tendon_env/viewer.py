@@ -9,6 +9,7 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 from .errors import ViewerUnavailable
@@ -130,13 +131,32 @@ class HumanRendering:
     metadata: dict[str, Any]
     _window: HumanWindow | None = None
 
-    def _human_show(self, size: tuple[int, int], frame: Any, lines: Sequence[str]) -> None:
-        """Shows ``frame()`` ((height, width, 3) uint8 of ``size`` = (width, height)) if human."""
+    def _frame(self) -> np.ndarray:
+        """The env's Rust-rendered RGB frame (height, width, 3) uint8."""
+        raise NotImplementedError
+
+    def _human_show(self, size: tuple[int, int], lines: Sequence[str]) -> None:
+        """Shows the frame (of ``size`` = (width, height)) with ``lines`` over it, if human."""
         if self.render_mode != "human":
             return
         if self._window is None:
             self._window = HumanWindow(f"tendon_env: {type(self).__name__}", *size, self.metadata["render_fps"])
-        self._window.show(frame(), lines)
+        self._window.show(self._frame(), lines)
+
+    def render(self) -> Any:  # np.ndarray | None; Any: gym.Env's signature is generic
+        """The Rust-rendered RGB frame (height, width, 3) uint8 when ``render_mode="rgb_array"``;
+        with ``"human"`` the window is redrawn on every reset and step, and this returns None."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array' or 'human'")
+            return None
+        if self.render_mode == "human":
+            return None
+        return self._frame()
+
+    def close(self) -> None:
+        """Closes the human-mode window, if open, then the env."""
+        self._human_close()
+        super().close()  # type: ignore[misc]
 
     def __getstate__(self) -> dict[str, Any]:
         # A copy or an unpickled env opens its own window.

@@ -128,7 +128,7 @@ class PinchEnv(HumanRendering, gym.Env):
             seed = int(self.np_random.integers(2**63))
         row, info = self._env.reset(seed, plain(options))
         self._succeeded = False
-        self._human_show(self.render_size, self._env.render, [f"step 0   target {info['target_force_n']:.2f} N"])
+        self._human_show(self.render_size, [f"step 0   target {info['target_force_n']:.2f} N"])
         return self._observation(row), info
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
@@ -140,7 +140,7 @@ class PinchEnv(HumanRendering, gym.Env):
                 f"grip {info['grip_force_n']:.2f} N / target {info['target_force_n']:.2f} N",
                 f"success so far: {'yes' if self._succeeded else 'no'}",
             ]
-            self._human_show(self.render_size, self._env.render, lines)
+            self._human_show(self.render_size, lines)
         return self._observation(row), reward, terminated, truncated, info
 
     def _observation(self, row: np.ndarray) -> Any:
@@ -163,16 +163,5 @@ class PinchEnv(HumanRendering, gym.Env):
         support does not)."""
         return self._env.body_poses()
 
-    def render(self) -> np.ndarray | None:  # type: ignore[override]
-        """The Rust-rendered RGB frame (height, width, 3) uint8 when ``render_mode="rgb_array"``;
-        with ``"human"`` the window is redrawn on every reset and step, and this returns None."""
-        if self.render_mode is None:
-            gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array' or 'human'")
-            return None
-        if self.render_mode == "human":
-            return None
+    def _frame(self) -> np.ndarray:
         return self._env.render()
-
-    def close(self) -> None:
-        self._human_close()
-        super().close()

@@ -90,7 +90,7 @@ class _ResearchEnv(HumanRendering, gym.Env):
         reject_unknown("reset option", dict(options or {}))
         obs, info = self._task.reset()
         self._steps = 0
-        self._human_show((self.render_width, self.render_height), self._task.render, ["step 0"])
+        self._human_show((self.render_width, self.render_height), ["step 0"])
         return obs, info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
@@ -101,7 +101,7 @@ class _ResearchEnv(HumanRendering, gym.Env):
                 f"step {self._steps}   reward {reward:+.4f}",
                 f"tip force {np.linalg.norm(info['tip_force']):.2f} N",
             ]
-            self._human_show((self.render_width, self.render_height), self._task.render, lines)
+            self._human_show((self.render_width, self.render_height), lines)
         return obs, reward, False, False, info
 
     def bodies(self) -> list[dict[str, Any]]:
@@ -114,19 +114,8 @@ class _ResearchEnv(HumanRendering, gym.Env):
         enabled flags of the bodies; per control tick in a step's ``info["tick_body_poses"]``."""
         return self.sim.body_poses()
 
-    def render(self) -> np.ndarray | None:  # type: ignore[override]
-        """The Rust-rendered RGB frame (height, width, 3) uint8 when ``render_mode="rgb_array"``;
-        with ``"human"`` the window is redrawn on every reset and step, and this returns None."""
-        if self.render_mode is None:
-            gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array' or 'human'")
-            return None
-        if self.render_mode == "human":
-            return None
+    def _frame(self) -> np.ndarray:
         return self._task.render()
-
-    def close(self) -> None:
-        self._human_close()
-        super().close()
 
 
 class FingerJointEnv(_ResearchEnv):
