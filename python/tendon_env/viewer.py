@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -130,10 +130,7 @@ class HumanRendering:
     render_mode: str | None
     metadata: dict[str, Any]
     _window: HumanWindow | None = None
-
-    def _frame(self) -> np.ndarray:
-        """The env's Rust-rendered RGB frame (height, width, 3) uint8."""
-        raise NotImplementedError
+    _frame: Callable[[], np.ndarray]  # the env's Rust-rendered RGB frame (height, width, 3) uint8
 
     def _human_show(self, size: tuple[int, int], lines: Sequence[str]) -> None:
         """Shows the frame (of ``size`` = (width, height)) with ``lines`` over it, if human."""
