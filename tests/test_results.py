@@ -228,6 +228,26 @@ def test_the_reports_paired_test_is_computed_from_its_episodes(report) -> None:
     assert len(rows) == len(results) and rows == [line for line in section.splitlines() if line.startswith("| `")]
 
 
+def test_the_reports_share_of_the_gap_to_the_ceiling_is_computed_from_its_episodes() -> None:
+    """The share of the gap (each learned policy's (P − S) / (C − S) on `hard`, with its bootstrap
+    interval) is what the report's own episodes.csv gives on the ceiling's seeds, the ceiling
+    being the candidate the report names for `hard`."""
+    from pinch_benchmark.report import share_cell
+    from pinch_benchmark.stats import gap_share
+
+    text = (RESULTS / "benchmark.md").read_text()
+    section = text.split("## Share of the gap to the ceiling")[1].split("\n## ")[0]
+    ceiling = text.split("On each tier it is:")[1].split("- `hard`: ")[1].split("\n")[0]
+    won: dict[str, dict[int, bool]] = {}
+    for r in episodes(RESULTS / "episodes.csv"):
+        if r["tier"] == "hard":
+            won.setdefault(r["policy"], {})[int(r["seed"])] = r["success"] == "1"
+    seeds = sorted(won[ceiling])
+    flags = {n: [won[n][s] for s in seeds] for n in ("scripted", LEARNED, ceiling)}
+    v = gap_share(flags["scripted"], flags[LEARNED], flags[ceiling])
+    assert f"| `hard` | {LEARNED} | {share_cell(v)} | {len(seeds)} |" in section
+
+
 def test_the_shipped_learned_policy_is_at_least_the_scripted_grasp_on_every_tier() -> None:
     """Issue 11's bar (point estimates, ≥ 200 held-out episodes per tier): ≥ every scripted grasp
     of the report (on a stiffness action, at every fixed stiffness it holds) on every tier, ≥ 0.9

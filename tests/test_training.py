@@ -623,3 +623,33 @@ def test_a_per_component_exploration_needs_the_asymmetric_policy(tmp_path) -> No
         else:
             with pytest.raises(SystemExit, match="log_std_init.*policy asymmetric"):
                 train.load_config(tmp_path / "c.yaml")
+
+
+def test_the_share_of_the_gap_is_0_at_the_baseline_1_at_the_ceiling_and_its_definition_between() -> None:
+    """``gap_share``: (P − B) / (C − B) on the same seeds, 0 for the baseline itself and 1 for the
+    ceiling itself (their intervals collapse there), nan where the ceiling is not above the
+    baseline; its bootstrap interval is ordered and the same on every call."""
+    import math
+
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "training"))
+    from pinch_benchmark.stats import gap_share
+
+    @settings(max_examples=40, deadline=None)
+    @given(st.lists(st.tuples(st.booleans(), st.booleans(), st.booleans()), min_size=2, max_size=60))
+    def check(outcomes: list[tuple[bool, bool, bool]]) -> None:
+        b, p, c = (list(x) for x in zip(*outcomes))
+        gap = sum(c) - sum(b)
+        share = gap_share(b, p, c, resamples=200)
+        assert share[3] == len(outcomes)
+        if gap <= 0:
+            assert all(math.isnan(x) for x in share[:3])
+            return
+        assert math.isclose(share[0], (sum(p) - sum(b)) / gap)
+        assert share[1] <= share[2] and share == gap_share(b, p, c, resamples=200)
+        assert gap_share(b, b, c, resamples=200)[:3] == (0.0, 0.0, 0.0)
+        assert gap_share(b, c, c, resamples=200)[:3] == (1.0, 1.0, 1.0)
+
+    check()

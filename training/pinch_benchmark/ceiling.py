@@ -20,7 +20,7 @@ from tendon_env.envs.pinch import tier_overrides
 
 from .policies import PRIVILEGED, Policy
 from .runner import Episode, Results
-from .stats import Rows, metrics
+from .stats import GapShares, Rows, gap_share, metrics
 
 #: The name of the ceiling column (the better candidate per tier).
 CEILING = "oracle (privileged, not deployable)"
@@ -84,13 +84,13 @@ def ablation_jobs(policies: list[Policy], seeds: list[int]) -> list[Job]:
     return jobs
 
 
-def best(
+def best_episodes(
     own: dict[str, list[Episode]], privileged: dict[str, list[Episode]], policies: list[Policy]
-) -> tuple[dict[str, float], str]:
-    """The ceiling on one task: the better candidate's metrics and which it is. ``own``: the
+) -> tuple[list[Episode], str]:
+    """The ceiling on one task: the better candidate's episodes and which it is. ``own``: the
     compared policies' episodes there; ``privileged``: the candidates' (a teacher is missing
     where sensing is ideal: its policy's own episodes are its privileged ones)."""
-    scored: list[tuple[float, int, str, dict[str, float]]] = []
+    scored: list[tuple[float, int, str, list[Episode]]] = []
     for k, c in enumerate(candidates(policies)):
         teacher = teacher_of(c, policies)
         if c.name in privileged:
@@ -99,10 +99,33 @@ def best(
             eps, which = own[teacher.name], f"{c.name} (ideal sensing: {teacher.name}'s own episodes)"
         else:
             continue
-        m = metrics(eps)
-        scored.append((m["success"], -k, which, m))  # ties: the first candidate (the oracle)
-    _, _, which, m = max(scored, key=lambda t: (t[0], t[1]))
-    return m, which
+        scored.append((metrics(eps)["success"], -k, which, eps))  # ties: the first candidate (the oracle)
+    _, _, which, eps = max(scored, key=lambda t: (t[0], t[1]))
+    return eps, which
+
+
+def best(
+    own: dict[str, list[Episode]], privileged: dict[str, list[Episode]], policies: list[Policy]
+) -> tuple[dict[str, float], str]:
+    """The ceiling on one task: the better candidate's metrics and which it is (``best_episodes``)."""
+    eps, which = best_episodes(own, privileged, policies)
+    return metrics(eps), which
+
+
+def gap_shares(results: Results, privileged: Results, policies: list[Policy]) -> GapShares:
+    """On ``hard`` (where the grasps break): each learned policy's share of the gap between the
+    scripted grasp and the ceiling, on the ceiling's seeds (``stats.gap_share``). Empty without
+    a scripted grasp, a learned policy or the ceiling's ``hard`` runs."""
+    names = [p.name for p in policies]
+    if ABLATED not in results or ABLATED not in privileged or "scripted" not in names:
+        return {}
+    ceiling, _ = best_episodes(results[ABLATED], privileged[ABLATED], policies)
+    won = {e.seed: e.success for e in ceiling}
+    flags = {n: {e.seed: e.success for e in results[ABLATED][n]} for n in names}
+    seeds = sorted(won)
+    base = [flags["scripted"][s] for s in seeds]
+    top = [won[s] for s in seeds]
+    return {ABLATED: {p.name: gap_share(base, [flags[p.name][s] for s in seeds], top) for p in policies if p.learned}}
 
 
 def ceiling_rows(own: Results, privileged: Results, policies: list[Policy]) -> dict[str, tuple[dict[str, float], str]]:

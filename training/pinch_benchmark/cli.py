@@ -27,7 +27,8 @@ condition group off (``OUT/ablation.csv``, and a table in the report). With
 for rerun's timeline viewer (``OUT/recordings/*.rrd``, linked from the report; ``rerun FILE``).
 
 Writes ``OUT/benchmark.md`` (success by tier with 95 % Wilson intervals, the paired test of every two
-grasps on their shared episodes (McNemar's exact test), then per tier: time to a
+grasps on their shared episodes (McNemar's exact test), each learned policy's share of the gap
+between the scripted grasp and the ceiling on `hard` with its bootstrap interval, then per tier: time to a
 stable grasp, grip-force RMS error against the target the observation shows, slip, peak tendon
 force, tendon-range and torque-scaling ticks), ``OUT/episodes.csv`` (one row per episode: its
 drawn conditions and results), ``OUT/success_vs_conditions.png`` (success against each varied
@@ -51,7 +52,7 @@ from pathlib import Path
 import tendon_env
 from tendon_env.envs.pinch import TIERS
 
-from .ceiling import GROUPS, Job, ablation_jobs, ablation_rows, ceiling_jobs, ceiling_rows, without
+from .ceiling import GROUPS, Job, ablation_jobs, ablation_rows, ceiling_jobs, ceiling_rows, gap_shares, without
 from .distributed import run_on_ray
 from .media import animation, plots
 from .policies import Policy
@@ -267,6 +268,7 @@ def main(argv: list[str] | None = None) -> None:
         ablation=ablated if labels else None,
         env_kwargs=a.action_kwargs,
         pairs=paired(results),
+        shares=gap_shares(results, privileged, policies),
     )
     if a.record_failures:
         report += "\n" + "\n".join(recorded_failures(a, results, policies))

@@ -12,7 +12,7 @@ from tendon_env.envs.pinch import TIER_IDS, TIERS, tier_overrides
 
 from .ceiling import ABLATED, CEILING
 from .runner import Results
-from .stats import Paired, Rows, force_rms, separating_pairs, time_to_stable
+from .stats import GapShares, Paired, Rows, force_rms, separating_pairs, time_to_stable
 
 #: Per task label: the ceiling's metrics and which candidate it is (``ceiling.ceiling_rows``).
 Ceiling = dict[str, tuple[dict[str, float], str]]
@@ -179,6 +179,35 @@ def paired_table(pairs: Paired) -> list[str]:
     return [*lines, ""]
 
 
+def gap_table(shares: GapShares) -> list[str]:
+    """Each learned policy's share of the gap between the scripted grasp and the ceiling, with
+    its bootstrap interval (``stats.gap_share``), on the tiers it was measured on."""
+    rows = [(t, n, v) for t, res in shares.items() for n, v in res.items()]
+    if not rows:
+        return []
+    lines = [
+        "## Share of the gap to the ceiling",
+        "",
+        "On the ceiling's seeds, each learned policy's (P − S) / (C − S): S the scripted grasp's success, C the "
+        "ceiling's, P the policy's, so 0 is the scripted grasp and 1 the ceiling (D4RL's normalised score, with "
+        "the scripted grasp in the random policy's place and the ceiling in the expert's). The interval is a "
+        "paired percentile bootstrap over those seeds (`scipy.stats.bootstrap`, 10,000 resamples, each seed "
+        "with its three outcomes; resamples where C ≤ S are left out).",
+        "",
+        "| tier | policy | share (95 % interval) | seeds |",
+        "|---|---|---|---|",
+    ]
+    lines += [f"| `{t}` | {n} | {share_cell(v)} | {v[3]} |" for t, n, v in rows]
+    return [*lines, ""]
+
+
+def share_cell(v: tuple[float, float, float, int]) -> str:
+    """A share and its interval as the report prints them ("n/a" where C ≤ S)."""
+    if math.isnan(v[0]):
+        return "n/a (the ceiling is not above the scripted grasp)"
+    return f"{v[0]:.2f} ({v[1]:.2f}–{v[2]:.2f})"
+
+
 def success_rule(tiers: list[str]) -> str:
     """The success rule as the tasks of ``tiers`` count it (from their specs, so the report says
     what the task counts); one sentence when every tier counts alike, else one per tier."""
@@ -223,10 +252,12 @@ def markdown(
     ablation: tuple[Rows, Ceiling, int] | None = None,
     env_kwargs: dict[str, Any] | None = None,
     pairs: Paired | None = None,
+    shares: GapShares | None = None,
 ) -> str:
     """``benchmark.md``: how it was made, success by tier (with the ceiling) and the tiers that
     separate two grasps, the ``hard`` ablation, then one table per tier (the ceiling's candidates
-    below the compared policies), the paired test (``pairs``: ``stats.paired``); ``media`` links
+    below the compared policies), the paired test (``pairs``: ``stats.paired``), the share of the
+    gap to the ceiling (``shares``: ``ceiling.gap_shares``); ``media`` links
     the plots and GIFs; ``env_kwargs``: the benchmark's action options (``Policy.env_kwargs``)."""
     best, privileged, ceiling_episodes = ceiling if ceiling and ceiling[2] else ({}, {}, 0)
     lines = [
@@ -250,6 +281,7 @@ def markdown(
         *separations(rows),
         "",
         *(paired_table(pairs) if pairs else []),
+        *(gap_table(shares) if shares else []),
     ]
     if media:
         lines += [

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import warnings
 from collections.abc import Iterable
 from typing import Any
 
@@ -78,6 +79,38 @@ def paired(results: dict[str, dict[str, list[Episode]]]) -> Paired:
             losses = sum(won[b][s] and not won[a][s] for s in seeds)
             out[tier][(a, b)] = (wins, losses, mcnemar(wins, losses))
     return out
+
+
+#: Per tier, per learned policy: its share of the gap between the scripted grasp and the ceiling,
+#: with the 95 % bootstrap interval and the ceiling's seed count (``gap_share``).
+GapShares = dict[str, dict[str, tuple[float, float, float, int]]]
+
+
+def gap_share(
+    base: list[bool], policy: list[bool], ceiling: list[bool], resamples: int = 10_000
+) -> tuple[float, float, float, int]:
+    """(P − B) / (C − B) on the same seeds (one success flag per seed each): the share of the
+    gap between a baseline B and the ceiling C that a policy P closes (D4RL's normalised score,
+    with the baseline in the random policy's place and the ceiling in the expert's); 0 is the
+    baseline, 1 the ceiling. Its 95 % interval is a paired percentile bootstrap
+    (``scipy.stats.bootstrap``, each seed resampled with its three outcomes, a fixed generator);
+    resamples without a positive gap have no share and are left out. nan where C ≤ B."""
+    from scipy.stats import DegenerateDataWarning, bootstrap  # the train extra's: only the report needs it
+
+    data = [np.asarray(x, dtype=float) for x in (base, policy, ceiling)]
+
+    def share(b: Any, p: Any, c: Any, axis: int = -1) -> Any:
+        gap = c.mean(axis) - b.mean(axis)
+        return np.where(gap > 0, (p.mean(axis) - b.mean(axis)) / np.where(gap > 0, gap, 1.0), np.nan)
+
+    point = float(share(*data))
+    if not np.isfinite(point):
+        return (math.nan, math.nan, math.nan, len(base))
+    with warnings.catch_warnings():  # its own interval is nan where a resample has no share; ours skips those
+        warnings.simplefilter("ignore", DegenerateDataWarning)
+        res = bootstrap(data, share, n_resamples=resamples, paired=True, vectorized=True, method="percentile", rng=0)
+    lo, hi = np.nanpercentile(res.bootstrap_distribution, [2.5, 97.5])
+    return (point, float(lo), float(hi), len(base))
 
 
 def time_to_stable(e: Episode) -> float:
