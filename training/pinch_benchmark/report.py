@@ -12,7 +12,7 @@ from tendon_env.envs.pinch import TIER_IDS, TIERS, tier_overrides
 
 from .ceiling import ABLATED, CEILING
 from .runner import Results
-from .stats import GapShares, Paired, Rows, force_rms, separating_pairs, time_to_stable
+from .stats import RESAMPLES, GapShares, Paired, Rows, force_rms, separating_pairs, time_to_stable
 
 #: Per task label: the ceiling's metrics and which candidate it is (``ceiling.ceiling_rows``).
 Ceiling = dict[str, tuple[dict[str, float], str]]
@@ -191,7 +191,7 @@ def gap_table(shares: GapShares) -> list[str]:
         "On the ceiling's seeds, each learned policy's (P − S) / (C − S): S the scripted grasp's success, C the "
         "ceiling's, P the policy's, so 0 is the scripted grasp and 1 the ceiling (D4RL's normalised score, with "
         "the scripted grasp in the random policy's place and the ceiling in the expert's). The interval is a "
-        "paired percentile bootstrap over those seeds (`scipy.stats.bootstrap`, 10,000 resamples, each seed "
+        f"paired percentile bootstrap over those seeds (`scipy.stats.bootstrap`, {RESAMPLES:,} resamples, each seed "
         "with its three outcomes; resamples where C ≤ S are left out).",
         "",
         "| tier | policy | share (95 % interval) | seeds |",

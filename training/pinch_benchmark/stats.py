@@ -84,10 +84,12 @@ def paired(results: dict[str, dict[str, list[Episode]]]) -> Paired:
 #: Per tier, per learned policy: its share of the gap between the scripted grasp and the ceiling,
 #: with the 95 % bootstrap interval and the ceiling's seed count (``gap_share``).
 GapShares = dict[str, dict[str, tuple[float, float, float, int]]]
+#: The bootstrap resamples of ``gap_share``'s interval.
+RESAMPLES = 10_000
 
 
 def gap_share(
-    base: list[bool], policy: list[bool], ceiling: list[bool], resamples: int = 10_000
+    base: list[bool], policy: list[bool], ceiling: list[bool], resamples: int = RESAMPLES
 ) -> tuple[float, float, float, int]:
     """(P − B) / (C − B) on the same seeds (one success flag per seed each): the share of the
     gap between a baseline B and the ceiling C that a policy P closes (D4RL's normalised score,
