@@ -20,9 +20,16 @@ from hypothesis import strategies as st
 from tendon_env import ConfigError, SimulationError, _core, control
 
 DEFAULTS = _core.PinchSpec().config()
-FIELDS = _core.PinchSpec().observation_fields()
-LOW = np.concatenate([np.full(f["stop"] - f["start"], f["low"]) for f in FIELDS]).astype(np.float32)
-HIGH = np.concatenate([np.full(f["stop"] - f["start"], f["high"]) for f in FIELDS]).astype(np.float32)
+
+
+def bounds(spec: _core.PinchSpec) -> tuple[np.ndarray, np.ndarray]:
+    """The observation's bounds from a task's own spec (a stiffness range adds a field)."""
+    fields = spec.observation_fields()
+    low, high = ([np.full(f["stop"] - f["start"], f[k]) for f in fields] for k in ("low", "high"))
+    return np.concatenate(low).astype(np.float32), np.concatenate(high).astype(np.float32)
+
+
+LOW, HIGH = bounds(_core.PinchSpec())
 FUZZ = settings(
     deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much], derandomize=True
 )
@@ -39,21 +46,24 @@ value = st.one_of(
 )
 
 
-def check_obs(obs: np.ndarray) -> None:
-    assert obs.dtype == np.float32 and obs.shape == LOW.shape
+def check_obs(obs: np.ndarray, low: np.ndarray = LOW, high: np.ndarray = HIGH) -> None:
+    assert obs.dtype == np.float32 and obs.shape == low.shape
     assert np.isfinite(obs).all(), "never a NaN observation"
-    assert (obs >= LOW).all() and (obs <= HIGH).all(), "inside the observation space"
+    assert (obs >= low).all() and (obs <= high).all(), "inside the observation space"
 
 
 def run_briefly(env: _core.Pinch, steps: int = 2) -> None:
+    """A reset and a few zero actions, each observation checked against the env's own space."""
+    spec = env.spec()
+    low, high = bounds(spec)
     obs, _ = env.reset(seed=0)
-    check_obs(obs)
+    check_obs(obs, low, high)
     for _ in range(steps):
         try:
-            obs, reward, *_ = env.step(np.zeros(6))
+            obs, reward, *_ = env.step(np.zeros(spec.action_len))
         except SimulationError:
             return  # a typed, documented outcome of wild physics parameters
-        check_obs(obs)
+        check_obs(obs, low, high)
         assert math.isfinite(reward)
 
 
@@ -74,6 +84,7 @@ kwargs = st.dictionaries(
 
 @given(kwargs)
 @settings(FUZZ, max_examples=2000)
+@example(config={"stiffness_range_n_per_m": [10.0, 10.0]})  # a 7th action and an observation field
 def test_task_kwargs(config: dict) -> None:
     try:
         env = _core.Pinch(config)
